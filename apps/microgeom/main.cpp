@@ -105,10 +105,11 @@ std::string Problems(const mg::ValidationReport& v) {
     return out;
 }
 
-mg::Mesh Read(const std::string& path, bool repair) {
+mg::Mesh Read(const std::string& path, bool repair, mg::ReadReport* report_out = nullptr) {
     mg::ReadOptions options;
     options.repair = repair;
-    mg::ReadReport report;
+    mg::ReadReport local;
+    mg::ReadReport& report = report_out ? *report_out : local;
     mg::Mesh mesh = mg::ReadMesh(path, options, &report);
     for (const auto& note : report.notes)
         std::cerr << "microgeom: " << path << ": " << note << "\n";
@@ -118,7 +119,29 @@ mg::Mesh Read(const std::string& path, bool repair) {
 }
 
 // ---------------------------------------------------------------- info
-json MetricsJson(const mg::Mesh& mesh, const mg::MeshMetrics& m, const mg::ValidationReport& v) {
+// Whether the patch tiles: known only where the file records its tiling (PLY,
+// OBJ and OFF written by this suite); STL and foreign files do not say.
+enum class Tileable { kYes, kNo, kUnknown };
+
+Tileable TileableOf(const mg::Mesh& mesh, const mg::ReadReport& report) {
+    if (mesh.tiling.periodic) return Tileable::kYes;
+    return report.tiling_recorded ? Tileable::kNo : Tileable::kUnknown;
+}
+
+std::string_view TileableText(Tileable tileable) {
+    switch (tileable) {
+        case Tileable::kYes:
+            return "yes";
+        case Tileable::kNo:
+            return "no";
+        case Tileable::kUnknown:
+            break;
+    }
+    return "unknown (the file does not record it)";
+}
+
+json MetricsJson(const mg::Mesh& mesh, const mg::MeshMetrics& m, const mg::ValidationReport& v,
+                 Tileable tileable) {
     return {{"source", mesh.source},
             {"vertices", m.vertices},
             {"triangles", m.triangles},
@@ -139,16 +162,19 @@ json MetricsJson(const mg::Mesh& mesh, const mg::MeshMetrics& m, const mg::Valid
             {"closed", v.closed()},
             {"boundary_edges", v.boundary_edge_count},
             {"components", v.component_count},
-            {"tileable", mesh.tiling.periodic},
+            {"tileable",
+             tileable == Tileable::kUnknown ? json(nullptr) : json(tileable == Tileable::kYes)},
             {"problems", Problems(v)}};
 }
 
 void RunInfo(const std::string& path, bool repair, bool as_json) {
-    const mg::Mesh mesh = Read(path, repair);
+    mg::ReadReport report;
+    const mg::Mesh mesh = Read(path, repair, &report);
+    const Tileable tileable = TileableOf(mesh, report);
     const mg::MeshMetrics m = mg::ComputeMeshMetrics(mesh);
     const mg::ValidationReport v = mg::Validate(mesh);
     if (as_json) {
-        ms::cli::PrintJson(MetricsJson(mesh, m, v));
+        ms::cli::PrintJson(MetricsJson(mesh, m, v, tileable));
         return;
     }
     fmt::print("{}\n", path);
@@ -170,8 +196,7 @@ void RunInfo(const std::string& path, bool repair, bool as_json) {
     fmt::print("  closed                {}{}\n", v.closed() ? "yes" : "no",
                v.closed() ? "" : fmt::format(" ({} boundary edges)", v.boundary_edge_count));
     fmt::print("  components            {}\n", v.component_count);
-    fmt::print("  tileable              {}\n",
-               mesh.tiling.periodic ? "yes" : "unknown (a file does not say)");
+    fmt::print("  tileable              {}\n", TileableText(tileable));
     const std::string problems = Problems(v);
     if (!problems.empty()) fmt::print("  problems:\n{}", problems);
 }
@@ -388,8 +413,16 @@ int main(int argc, char** argv) {
                 throw ms::InvalidArgument(fmt::format("--loop {}: allowed 0..8", loop_iterations));
             }
             const mg::Mesh in = Read(sub_path, sub_repair);
-            const mg::Mesh out = loop_iterations > 0 ? mg::LoopSubdivide(in, loop_iterations)
+            mg::LoopSubdivideReport loop;
+            const mg::Mesh out = loop_iterations > 0 ? mg::LoopSubdivide(in, loop_iterations, &loop)
                                                      : mg::SubdivideToMaxEdge(in, max_edge_um);
+            if (loop.periodicity_lost) {
+                std::cerr << fmt::format(
+                    "microgeom: warning: {} is a periodic tile, but Loop subdivision moves its "
+                    "border vertices: {} is written as not tileable (use --max-edge instead of "
+                    "--loop to refine a tile and keep it tileable)\n",
+                    sub_path, sub_out.path);
+            }
             WriteOutputs(out, sub_out, Seconds(start));
         } else if (noi->parsed()) {
             CheckOutputs(noi_out);

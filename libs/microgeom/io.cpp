@@ -215,6 +215,15 @@ void AppendFloat(fmt::memory_buffer& out, float value) {
     fmt::format_to(fmt::appender(out), "{}", value);
 }
 
+// "x y z", each coordinate as AppendFloat writes it.
+void AppendVec3(fmt::memory_buffer& out, const Vec3f& v) {
+    AppendFloat(out, v.x);
+    out.push_back(' ');
+    AppendFloat(out, v.y);
+    out.push_back(' ');
+    AppendFloat(out, v.z);
+}
+
 // ---------------------------------------------------------------------------
 // Metadata comments: "microscatter tiling min_x min_y max_x max_y periodic|open"
 // and "microscatter normals none|face|angle-weighted".
@@ -264,7 +273,11 @@ std::vector<std::string> MetadataComments(const Mesh& mesh, bool with_normals) {
     return lines;
 }
 
-void ApplyMetadata(const Metadata& meta, Mesh& mesh) {
+// The tiling and normal kind from the metadata comments read (a file without
+// a tiling comment gets its lateral extent, not periodic); `report` records
+// whether there was one.
+void ApplyMetadata(const Metadata& meta, Mesh& mesh, ReadReport& report) {
+    report.tiling_recorded = meta.tiling.has_value();
     if (meta.tiling) {
         mesh.tiling = *meta.tiling;
     } else {
@@ -464,7 +477,8 @@ void RequireTriangles(const Mesh& mesh, const std::string& path) {
 // OBJ
 
 Mesh ReadObj(const std::string& path, std::string_view text, const ReadOptions& options,
-             std::vector<std::string>& notes) {
+             ReadReport& report) {
+    std::vector<std::string>& notes = report.notes;
     Mesh mesh;
     Metadata meta;
     PolygonSink sink(mesh);
@@ -587,7 +601,7 @@ Mesh ReadObj(const std::string& path, std::string_view text, const ReadOptions& 
             }
         }
     }
-    ApplyMetadata(meta, mesh);
+    ApplyMetadata(meta, mesh, report);
     return mesh;
 }
 
@@ -602,11 +616,7 @@ void WriteObj(Writer& out, const Mesh& mesh, bool normals) {
     auto vec = [&](const char* key, const Vec3f& p) {
         b.append(std::string_view(key));
         b.push_back(' ');
-        AppendFloat(b, p.x);
-        b.push_back(' ');
-        AppendFloat(b, p.y);
-        b.push_back(' ');
-        AppendFloat(b, p.z);
+        AppendVec3(b, p);
         b.push_back('\n');
         out.MaybeFlush();
     };
@@ -628,8 +638,28 @@ void WriteObj(Writer& out, const Mesh& mesh, bool normals) {
 // ---------------------------------------------------------------------------
 // OFF
 
+// The body OFF and ASCII PLY share: a line "x y z [nx ny nz]" per vertex,
+// then "3 a b c" per triangle (0-based indices).
+void AppendTextBody(Writer& out, const Mesh& mesh, bool normals) {
+    fmt::memory_buffer& b = out.buffer();
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+        AppendVec3(b, mesh.positions[v]);
+        if (normals) {
+            b.push_back(' ');
+            AppendVec3(b, mesh.normals[v]);
+        }
+        b.push_back('\n');
+        out.MaybeFlush();
+    }
+    for (const Triangle& t : mesh.triangles) {
+        fmt::format_to(fmt::appender(b), "3 {} {} {}\n", t[0], t[1], t[2]);
+        out.MaybeFlush();
+    }
+}
+
 Mesh ReadOff(const std::string& path, std::string_view text, const ReadOptions& options,
-             std::vector<std::string>& notes) {
+             ReadReport& report) {
+    std::vector<std::string>& notes = report.notes;
     Mesh mesh;
     Metadata meta;
     PolygonSink sink(mesh);
@@ -720,7 +750,7 @@ Mesh ReadOff(const std::string& path, std::string_view text, const ReadOptions& 
                  [&] { return fmt::format("line {} (face {})", lines.line_number(), f); });
     }
     sink.Note(notes);
-    ApplyMetadata(meta, mesh);
+    ApplyMetadata(meta, mesh, report);
     return mesh;
 }
 
@@ -732,29 +762,7 @@ void WriteOff(Writer& out, const Mesh& mesh, bool normals) {
         fmt::format_to(fmt::appender(b), "# {}\n", c);
     }
     fmt::format_to(fmt::appender(b), "{} {} 0\n", mesh.positions.size(), mesh.triangles.size());
-    for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-        const Vec3f& p = mesh.positions[v];
-        AppendFloat(b, p.x);
-        b.push_back(' ');
-        AppendFloat(b, p.y);
-        b.push_back(' ');
-        AppendFloat(b, p.z);
-        if (normals) {
-            const Vec3f& n = mesh.normals[v];
-            b.push_back(' ');
-            AppendFloat(b, n.x);
-            b.push_back(' ');
-            AppendFloat(b, n.y);
-            b.push_back(' ');
-            AppendFloat(b, n.z);
-        }
-        b.push_back('\n');
-        out.MaybeFlush();
-    }
-    for (const Triangle& t : mesh.triangles) {
-        fmt::format_to(fmt::appender(b), "3 {} {} {}\n", t[0], t[1], t[2]);
-        out.MaybeFlush();
-    }
+    AppendTextBody(out, mesh, normals);
 }
 
 // ---------------------------------------------------------------------------
@@ -855,31 +863,13 @@ class PlyValueReader {
             throw DataError(fmt::format("{}: truncated at {} (byte {} of {})", path_, where(), pos_,
                                         data_.size()));
         }
-        unsigned char bytes[8];
+        char bytes[8];
         std::memcpy(bytes, data_.data() + pos_, size);
         pos_ += size;
         if ((encoding_ == PlyEncoding::kBinaryLittle) != kHostLittleEndian) {
             std::reverse(bytes, bytes + size);
         }
-        switch (type) {
-            case PlyType::kInt8:
-                return static_cast<double>(Bits<std::int8_t>(bytes));
-            case PlyType::kUint8:
-                return static_cast<double>(Bits<std::uint8_t>(bytes));
-            case PlyType::kInt16:
-                return static_cast<double>(Bits<std::int16_t>(bytes));
-            case PlyType::kUint16:
-                return static_cast<double>(Bits<std::uint16_t>(bytes));
-            case PlyType::kInt32:
-                return static_cast<double>(Bits<std::int32_t>(bytes));
-            case PlyType::kUint32:
-                return static_cast<double>(Bits<std::uint32_t>(bytes));
-            case PlyType::kFloat32:
-                return static_cast<double>(Bits<float>(bytes));
-            case PlyType::kFloat64:
-                return Bits<double>(bytes);
-        }
-        return 0.0;
+        return DecodeNative(type, bytes);
     }
     std::size_t line() const { return line_; }
     bool ascii() const { return encoding_ == PlyEncoding::kAscii; }
@@ -887,12 +877,6 @@ class PlyValueReader {
     void set_offset(std::size_t pos) { pos_ = pos; }
 
   private:
-    template <typename T>
-    static T Bits(const unsigned char* bytes) {
-        T value;
-        std::memcpy(&value, bytes, sizeof(T));
-        return value;
-    }
     template <typename Where>
     double ReadText(PlyType type, const Where& where) {
         while (pos_ < data_.size() && (IsSpace(data_[pos_]) || data_[pos_] == '\n')) {
@@ -934,7 +918,8 @@ class PlyValueReader {
 };
 
 Mesh ReadPly(const std::string& path, std::string_view data, const ReadOptions& options,
-             std::vector<std::string>& notes) {
+             ReadReport& report) {
+    std::vector<std::string>& notes = report.notes;
     Mesh mesh;
     Metadata meta;
     LineReader lines(data);
@@ -1230,7 +1215,7 @@ Mesh ReadPly(const std::string& path, std::string_view data, const ReadOptions& 
     if (skipped_faces_properties > 0) {
         notes.push_back(fmt::format("ignored {} extra face properties", skipped_faces_properties));
     }
-    ApplyMetadata(meta, mesh);
+    ApplyMetadata(meta, mesh, report);
     return mesh;
 }
 
@@ -1251,29 +1236,7 @@ void WritePly(Writer& out, const Mesh& mesh, bool normals, bool binary) {
                    "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
                    mesh.triangles.size());
     if (!binary) {
-        for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-            const Vec3f& p = mesh.positions[v];
-            AppendFloat(b, p.x);
-            b.push_back(' ');
-            AppendFloat(b, p.y);
-            b.push_back(' ');
-            AppendFloat(b, p.z);
-            if (normals) {
-                const Vec3f& n = mesh.normals[v];
-                b.push_back(' ');
-                AppendFloat(b, n.x);
-                b.push_back(' ');
-                AppendFloat(b, n.y);
-                b.push_back(' ');
-                AppendFloat(b, n.z);
-            }
-            b.push_back('\n');
-            out.MaybeFlush();
-        }
-        for (const Triangle& t : mesh.triangles) {
-            fmt::format_to(fmt::appender(b), "3 {} {} {}\n", t[0], t[1], t[2]);
-            out.MaybeFlush();
-        }
+        AppendTextBody(out, mesh, normals);
         return;
     }
     // Binary little endian: packed records, built in blocks.
@@ -1368,7 +1331,8 @@ class CornerWelder {
     std::vector<std::uint32_t> table_;
 };
 
-Mesh ReadStl(const std::string& path, std::string_view data, std::vector<std::string>& notes) {
+Mesh ReadStl(const std::string& path, std::string_view data, ReadReport& report) {
+    std::vector<std::string>& notes = report.notes;
     Mesh mesh;
     // Binary if the size matches the triangle count in the header, whatever
     // the first bytes say (many binary files begin with "solid").
@@ -1463,7 +1427,7 @@ Mesh ReadStl(const std::string& path, std::string_view data, std::vector<std::st
         notes.push_back(fmt::format("{} STL: welded {} corners into {} shared vertices",
                                     binary ? "binary" : "ASCII", corners, mesh.positions.size()));
     }
-    ApplyMetadata(Metadata{}, mesh);
+    ApplyMetadata(Metadata{}, mesh, report);  // STL holds no comments: tiling not recorded
     return mesh;
 }
 
@@ -1571,16 +1535,16 @@ Mesh ReadMesh(const std::string& path, const ReadOptions& options, ReadReport* r
         const std::string_view data = file.view();
         switch (format) {
             case MeshFormat::kObj:
-                mesh = ReadObj(path, data, options, r.notes);
+                mesh = ReadObj(path, data, options, r);
                 break;
             case MeshFormat::kPly:
-                mesh = ReadPly(path, data, options, r.notes);
+                mesh = ReadPly(path, data, options, r);
                 break;
             case MeshFormat::kStl:
-                mesh = ReadStl(path, data, r.notes);
+                mesh = ReadStl(path, data, r);
                 break;
             case MeshFormat::kOff:
-                mesh = ReadOff(path, data, options, r.notes);
+                mesh = ReadOff(path, data, options, r);
                 break;
         }
     }

@@ -640,6 +640,30 @@ Mesh GenerateCaps(CapSpec spec, const PatchSize& size, std::string description) 
     return CapArray(spec, std::move(source));
 }
 
+// Caps of semi-axis `radius_um` along an axis whose lattice spacing is
+// `spacing_um` must not touch their neighbours.
+void CheckCapSpacing(std::string_view kind, std::string_view spacing_name, double spacing_um,
+                     std::string_view radius_name, double radius_um) {
+    if (!(spacing_um > 2.0 * radius_um)) {
+        throw InvalidArgument(
+            fmt::format("{}: {} = {} is out of range: allowed > 2 {} = {} (neighbouring caps "
+                        "would touch or overlap)",
+                        kind, spacing_name, Num(spacing_um), radius_name, Num(2.0 * radius_um)));
+    }
+}
+
+// A square lattice of spherical caps (hemispheres, overhang); the default
+// resolution is an eighth of the radius.
+CapSpec SphereCapSpec(std::string_view kind, double radius_um, double spacing_um,
+                      double resolution_um) {
+    CapSpec spec;
+    spec.kind = kind;
+    spec.a = spec.b = spec.c = radius_um;
+    spec.sx = spec.sy = spacing_um;
+    spec.resolution_um = resolution_um > 0.0 ? resolution_um : radius_um / 8.0;
+    return spec;
+}
+
 }  // namespace
 
 Mesh GenerateFlat(const FlatParams& params) {
@@ -827,19 +851,9 @@ Mesh GenerateHemispheres(const HemispheresParams& params) {
     CheckPositive(kind, "spacing_um", params.spacing_um);
     CheckSize(kind, params.size);
     CheckResolution(kind, params.resolution_um);
-    if (!(params.spacing_um > 2.0 * params.radius_um)) {
-        throw InvalidArgument(fmt::format(
-            "{}: spacing_um = {} is out of range: allowed > 2 radius_um = {} (neighbouring caps "
-            "would touch or overlap)",
-            kind, Num(params.spacing_um), Num(2.0 * params.radius_um)));
-    }
-    CapSpec spec;
-    spec.kind = kind;
-    spec.a = spec.b = spec.c = params.radius_um;
-    spec.sx = spec.sy = params.spacing_um;
-    spec.resolution_um = params.resolution_um > 0.0 ? params.resolution_um : params.radius_um / 8.0;
+    CheckCapSpacing(kind, "spacing_um", params.spacing_um, "radius_um", params.radius_um);
     return GenerateCaps(
-        spec, params.size,
+        SphereCapSpec(kind, params.radius_um, params.spacing_um, params.resolution_um), params.size,
         fmt::format("radius={}um, spacing={}um", Num(params.radius_um), Num(params.spacing_um)));
 }
 
@@ -858,18 +872,9 @@ Mesh GenerateOverhang(const OverhangParams& params) {
     CheckPositive(kind, "spacing_um", params.spacing_um);
     CheckSize(kind, params.size);
     CheckResolution(kind, params.resolution_um);
-    if (!(params.spacing_um > 2.0 * params.radius_um)) {
-        throw InvalidArgument(fmt::format(
-            "{}: spacing_um = {} is out of range: allowed > 2 radius_um = {} (neighbouring caps "
-            "would touch or overlap)",
-            kind, Num(params.spacing_um), Num(2.0 * params.radius_um)));
-    }
-    CapSpec spec;
-    spec.kind = kind;
-    spec.a = spec.b = spec.c = params.radius_um;
+    CheckCapSpacing(kind, "spacing_um", params.spacing_um, "radius_um", params.radius_um);
+    CapSpec spec = SphereCapSpec(kind, params.radius_um, params.spacing_um, params.resolution_um);
     spec.center_z = params.center_height_um;
-    spec.sx = spec.sy = params.spacing_um;
-    spec.resolution_um = params.resolution_um > 0.0 ? params.resolution_um : params.radius_um / 8.0;
     return GenerateCaps(
         spec, params.size,
         fmt::format("radius={}um, center_height={}um, spacing={}um", Num(params.radius_um),
@@ -886,18 +891,8 @@ Mesh GenerateAxicon(const AxiconParams& params) {
     CheckPositive(kind, "spacing_y_um", params.spacing_y_um);
     CheckSize(kind, params.size);
     CheckResolution(kind, params.resolution_um);
-    if (!(params.spacing_x_um > 2.0 * params.radius_x_um)) {
-        throw InvalidArgument(fmt::format(
-            "{}: spacing_x_um = {} is out of range: allowed > 2 radius_x_um = {} (neighbouring "
-            "caps would touch or overlap)",
-            kind, Num(params.spacing_x_um), Num(2.0 * params.radius_x_um)));
-    }
-    if (!(params.spacing_y_um > 2.0 * params.radius_y_um)) {
-        throw InvalidArgument(fmt::format(
-            "{}: spacing_y_um = {} is out of range: allowed > 2 radius_y_um = {} (neighbouring "
-            "caps would touch or overlap)",
-            kind, Num(params.spacing_y_um), Num(2.0 * params.radius_y_um)));
-    }
+    CheckCapSpacing(kind, "spacing_x_um", params.spacing_x_um, "radius_x_um", params.radius_x_um);
+    CheckCapSpacing(kind, "spacing_y_um", params.spacing_y_um, "radius_y_um", params.radius_y_um);
     CapSpec spec;
     spec.kind = kind;
     spec.a = params.radius_x_um;

@@ -282,7 +282,7 @@ Mesh SubdivideToMaxEdge(const Mesh& mesh, double max_edge_um) {
 // Loop 1987 ("Smooth subdivision surfaces based on triangles", MS thesis,
 // Univ. of Utah), as implemented by CGAL's Loop_mask_3 (Warren's β for
 // interior vertices, the cubic B-spline rule on borders).
-Mesh LoopSubdivide(const Mesh& mesh, int iterations) {
+Mesh LoopSubdivide(const Mesh& mesh, int iterations, LoopSubdivideReport* report) {
     constexpr int kMaxIterations = 10;
     if (iterations < 0 || iterations > kMaxIterations) {
         throw InvalidArgument(
@@ -305,7 +305,9 @@ Mesh LoopSubdivide(const Mesh& mesh, int iterations) {
         surface, CGAL::parameters::number_of_iterations(static_cast<unsigned int>(iterations)));
     Mesh out = cgal_bridge::FromSurfaceMesh(surface, mesh.source);
     out.tiling = mesh.tiling;
-    if (iterations > 0) out.tiling.periodic = false;
+    const bool periodicity_lost = mesh.tiling.periodic && iterations > 0;
+    if (periodicity_lost) out.tiling.periodic = false;
+    if (report != nullptr) *report = LoopSubdivideReport{periodicity_lost};
     if (mesh.normal_kind == NormalKind::kAngleWeighted) {
         AssignNormals(out, NormalKind::kAngleWeighted);
     } else {

@@ -66,7 +66,10 @@ void SetCounters(benchmark::State& state, const Mesh& mesh, const std::string& p
     state.counters["Mtri_per_s"] = benchmark::Counter(
         static_cast<double>(mesh.triangles.size()) * 1e-6 * static_cast<double>(state.iterations()),
         benchmark::Counter::kIsRate);
-    state.counters["file_MB"] = static_cast<double>(std::filesystem::file_size(path)) * 1e-6;
+    const double file_mb = static_cast<double>(std::filesystem::file_size(path)) * 1e-6;
+    state.counters["file_MB"] = file_mb;
+    state.counters["file_MB_per_s"] = benchmark::Counter(
+        file_mb * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_Write(benchmark::State& state, Case c) {

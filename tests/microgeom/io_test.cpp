@@ -228,6 +228,39 @@ INSTANTIATE_TEST_SUITE_P(AllFormats, RoundTrip,
                              return n;
                          });
 
+// `microgeom info` says a patch is not tileable only when its file records
+// an open tiling; without the record (STL, other writers) it does not know.
+TEST_F(IoTest, ReportSaysWhetherTheFileRecordsTheTiling) {
+    Mesh open = Cube();
+    open.tiling.tile = {0.0, 0.0, 1.0, 1.0};
+    open.tiling.periodic = false;
+    Mesh periodic = open;
+    periodic.tiling.periodic = true;
+    WriteOptions ascii;
+    ascii.binary = false;
+    for (const std::string name : {"m.ply", "m_ascii.ply", "m.obj", "m.off", "m.stl"}) {
+        const bool stl = name == "m.stl";
+        for (const Mesh* mesh : {&open, &periodic}) {
+            WriteMesh(Path(name), *mesh, name == "m_ascii.ply" ? ascii : WriteOptions{});
+            ReadReport report;
+            report.tiling_recorded = stl;  // must be overwritten
+            const Mesh back = ReadMesh(Path(name), {}, &report);
+            EXPECT_EQ(report.tiling_recorded, !stl) << name;
+            EXPECT_EQ(back.tiling.periodic, mesh->tiling.periodic && !stl) << name;
+        }
+    }
+    const std::string foreign = WriteText(
+        "foreign.ply",
+        "ply\nformat ascii 1.0\ncomment written elsewhere\nelement vertex 3\n"
+        "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    ReadReport report;
+    report.tiling_recorded = true;
+    const Mesh back = ReadMesh(foreign, {}, &report);
+    EXPECT_FALSE(report.tiling_recorded);
+    EXPECT_FALSE(back.tiling.periodic);
+}
+
 TEST_F(IoTest, BinaryPlyIsDefaultAndAsciiIsText) {
     const Mesh mesh = Cube();
     WriteMesh(Path("b.ply"), mesh);

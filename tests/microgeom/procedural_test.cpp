@@ -561,6 +561,15 @@ void ExpectInvalid(const std::function<void()>& f, const std::string& needle) {
     }
 }
 
+// generate(p), with p the defaults changed by change(p), throws InvalidArgument
+// naming `needle`.
+template <class Params, class Change>
+void ExpectRejected(Mesh (*generate)(const Params&), Change change, const std::string& needle) {
+    Params p;
+    change(p);
+    ExpectInvalid([&] { generate(p); }, needle);
+}
+
 TEST(ProceduralParameters, OutOfRangeValuesAreRejectedByName) {
     const double nan = std::nan("");
     ExpectInvalid([] { GenerateFlat({{0.0, 1.0}, 0.0}); }, "size width_um = 0");
@@ -568,163 +577,61 @@ TEST(ProceduralParameters, OutOfRangeValuesAreRejectedByName) {
     ExpectInvalid([] { GenerateFlat({{1.0, 1.0}, -0.1}); }, "resolution_um = -0.1");
     ExpectInvalid([&] { GenerateFlat({{1.0, 1.0}, nan}); }, "resolution_um");
 
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.ridge_angle_deg = 90.0;
-            GenerateRidged(p);
-        },
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.ridge_angle_deg = 90.0; },
         "ridge_angle_deg = 90 is out of range: allowed (0, 90)");
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.ridge_angle_deg = 0.0;
-            GenerateRidged(p);
-        },
-        "ridge_angle_deg = 0");
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.back_wall_angle_deg = 5.0;
-            GenerateRidged(p);
-        },
-        "back_wall_angle_deg = 5");
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.back_wall_angle_deg = 91.0;
-            GenerateRidged(p);
-        },
-        "back_wall_angle_deg = 91");
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.pitch_um = -1.0;
-            GenerateRidged(p);
-        },
-        "pitch_um = -1");
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.pitch_um = 500.0;
-            GenerateRidged(p);
-        },
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.ridge_angle_deg = 0.0; }, "ridge_angle_deg = 0");
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.back_wall_angle_deg = 5.0; }, "back_wall_angle_deg = 5");
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.back_wall_angle_deg = 91.0; }, "back_wall_angle_deg = 91");
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.pitch_um = -1.0; }, "pitch_um = -1");
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.pitch_um = 500.0; },
         "pitch_um = 500 um is a period larger than the patch");
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.ridge_axis = static_cast<RidgeAxis>(7);
-            GenerateRidged(p);
-        },
-        "ridge_axis");
-    ExpectInvalid(
-        [] {
-            RidgedParams p;
-            p.resolution_um = 1e-4;
-            GenerateRidged(p);
-        },
-        "vertices");
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.ridge_axis = static_cast<RidgeAxis>(7); }, "ridge_axis");
+    ExpectRejected(
+        GenerateRidged, [](auto& p) { p.resolution_um = 1e-4; }, "vertices");
 
-    ExpectInvalid(
-        [] {
-            SinusoidParams p;
-            p.amplitude_um = -1.0;
-            GenerateSinusoid(p);
-        },
-        "amplitude_um = -1");
-    ExpectInvalid(
-        [] {
-            SinusoidParams p;
-            p.wavelength_u_um = 0.0;
-            GenerateSinusoid(p);
-        },
-        "wavelength_u_um = 0");
-    ExpectInvalid(
-        [] {
-            SinusoidParams p;
-            p.wavelength_v_um = 41.0;
-            GenerateSinusoid(p);
-        },
+    ExpectRejected(
+        GenerateSinusoid, [](auto& p) { p.amplitude_um = -1.0; }, "amplitude_um = -1");
+    ExpectRejected(
+        GenerateSinusoid, [](auto& p) { p.wavelength_u_um = 0.0; }, "wavelength_u_um = 0");
+    ExpectRejected(
+        GenerateSinusoid, [](auto& p) { p.wavelength_v_um = 41.0; },
         "wavelength_v_um = 41 um is a period larger than the patch (size height_um");
-    ExpectInvalid(
-        [] {
-            SinusoidParams p;
-            p.resolution_um = 1e-4;
-            GenerateSinusoid(p);
-        },
-        "vertices");
+    ExpectRejected(
+        GenerateSinusoid, [](auto& p) { p.resolution_um = 1e-4; }, "vertices");
 
-    ExpectInvalid(
-        [] {
-            HemispheresParams p;
-            p.radius_um = 0.0;
-            GenerateHemispheres(p);
-        },
-        "radius_um = 0");
-    ExpectInvalid(
-        [] {
-            HemispheresParams p;
-            p.spacing_um = 4.0;
-            GenerateHemispheres(p);
-        },
+    ExpectRejected(
+        GenerateHemispheres, [](auto& p) { p.radius_um = 0.0; }, "radius_um = 0");
+    ExpectRejected(
+        GenerateHemispheres, [](auto& p) { p.spacing_um = 4.0; },
         "spacing_um = 4 is out of range: allowed > 2 radius_um = 4");
-    ExpectInvalid(
-        [] {
-            HemispheresParams p;
-            p.spacing_um = 30.0;
-            GenerateHemispheres(p);
-        },
+    ExpectRejected(
+        GenerateHemispheres, [](auto& p) { p.spacing_um = 30.0; },
         "spacing_um = 30 um is a period larger than the patch");
-    ExpectInvalid(
-        [] {
-            HemispheresParams p;
-            p.resolution_um = 1e-4;
-            GenerateHemispheres(p);
-        },
-        "vertices");
+    ExpectRejected(
+        GenerateHemispheres, [](auto& p) { p.resolution_um = 1e-4; }, "vertices");
 
-    ExpectInvalid(
-        [] {
-            OverhangParams p;
-            p.center_height_um = 0.0;
-            GenerateOverhang(p);
-        },
+    ExpectRejected(
+        GenerateOverhang, [](auto& p) { p.center_height_um = 0.0; },
         "center_height_um = 0 is out of range: allowed (0, radius_um = 1.5)");
-    ExpectInvalid(
-        [] {
-            OverhangParams p;
-            p.center_height_um = 1.5;
-            GenerateOverhang(p);
-        },
-        "center_height_um = 1.5");
-    ExpectInvalid(
-        [] {
-            OverhangParams p;
-            p.spacing_um = 2.9;
-            GenerateOverhang(p);
-        },
-        "spacing_um = 2.9");
+    ExpectRejected(
+        GenerateOverhang, [](auto& p) { p.center_height_um = 1.5; }, "center_height_um = 1.5");
+    ExpectRejected(
+        GenerateOverhang, [](auto& p) { p.spacing_um = 2.9; }, "spacing_um = 2.9");
 
-    ExpectInvalid(
-        [] {
-            AxiconParams p;
-            p.radius_y_um = 0.5;
-            GenerateAxicon(p);
-        },
+    ExpectRejected(
+        GenerateAxicon, [](auto& p) { p.radius_y_um = 0.5; },
         "spacing_y_um = 1 is out of range: allowed > 2 radius_y_um = 1");
-    ExpectInvalid(
-        [] {
-            AxiconParams p;
-            p.height_um = -0.3;
-            GenerateAxicon(p);
-        },
-        "height_um = -0.3");
-    ExpectInvalid(
-        [] {
-            AxiconParams p;
-            p.spacing_x_um = 4.0;
-            GenerateAxicon(p);
-        },
+    ExpectRejected(
+        GenerateAxicon, [](auto& p) { p.height_um = -0.3; }, "height_um = -0.3");
+    ExpectRejected(
+        GenerateAxicon, [](auto& p) { p.spacing_x_um = 4.0; },
         "spacing_x_um = 4 um is a period larger than the patch (size width_um = 3 um)");
 }
 

@@ -458,6 +458,31 @@ TEST(LoopSubdivide, ClearsPeriodicityAndHandlesNormals) {
     EXPECT_GT(Area(none), 0.5 * Area(flat));
 }
 
+TEST(LoopSubdivide, ReportsThatAPeriodicTileStopsTiling) {
+    Mesh tile = Grid(4, 4, 1.0, 1.0, 0.0, [](double x, double y) {
+        return 0.1 * std::sin(0.5 * kPi * x) * std::sin(0.5 * kPi * y);
+    });
+    tile.tiling.tile = {0.0, 0.0, 4.0, 4.0};
+    tile.tiling.periodic = true;
+    LoopSubdivideReport report;
+    const Mesh out = LoopSubdivide(tile, 1, &report);
+    EXPECT_TRUE(report.periodicity_lost);
+    EXPECT_FALSE(out.tiling.periodic);
+    // What the report stands for: the tile's corner is cut, no vertex is left there.
+    EXPECT_TRUE(std::none_of(out.positions.begin(), out.positions.end(),
+                             [](const Vec3f& p) { return p.x == 0.0f && p.y == 0.0f; }));
+    // Nothing to lose on an open patch, or when no step runs.
+    Mesh open = tile;
+    open.tiling.periodic = false;
+    report.periodicity_lost = true;
+    LoopSubdivide(open, 2, &report);
+    EXPECT_FALSE(report.periodicity_lost);
+    report.periodicity_lost = true;
+    const Mesh same = LoopSubdivide(tile, 0, &report);
+    EXPECT_FALSE(report.periodicity_lost);
+    EXPECT_TRUE(same.tiling.periodic);
+}
+
 TEST(LoopSubdivide, RejectsANonManifoldMesh) {
     Mesh fin = Grid(1, 1, 1.0, 1.0, 0.0, Flat);  // the diagonal 0–3 gets a third face
     fin.positions.push_back({0.5f, 0.5f, 1.0f});

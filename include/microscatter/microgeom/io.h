@@ -16,9 +16,10 @@
 // format holds them (PLY nx ny nz, OBJ vn, NOFF). PLY, OBJ and OFF files
 // written here also carry the mesh's Tiling in a comment
 // ("microscatter tiling min_x min_y max_x max_y periodic|open"), read back on
-// load. Text formats print the shortest decimal that reads back as the same
-// float (at most max_digits10 = 9 significant digits), so every format
-// round-trips positions and normals exactly.
+// load (ReadReport::tiling_recorded says whether a file had it). Text formats
+// print the shortest decimal that reads back as the same float (at most
+// max_digits10 = 9 significant digits), so every format round-trips positions
+// and normals exactly.
 //
 // Errors: an unknown extension is InvalidArgument listing the allowed ones; a
 // file that cannot be opened, read or written is IoError; an empty, truncated
@@ -160,6 +161,11 @@ struct ReadOptions {
 struct ReadReport {
     MeshFormat format = MeshFormat::kPly;
     ValidationReport validation;  // of the mesh returned (after repair, if any)
+    // Whether the file records the mesh's Tiling: PLY, OBJ and OFF files
+    // written here carry it in a comment. When false (STL, or a file from
+    // elsewhere), Mesh::tiling is the lateral extent of the positions with
+    // periodic = false: whether the patch tiles is then unknown, not "no".
+    bool tiling_recorded = false;
     bool repaired = false;
     RepairReport repair;
     std::vector<std::string> notes;  // triangulated polygons, skipped statements, dropped normals

@@ -48,16 +48,26 @@ double MaxEdgeLength(const Mesh& mesh);
 // exactly before each pass allocates).
 Mesh SubdivideToMaxEdge(const Mesh& mesh, double max_edge_um);
 
+// What LoopSubdivide did that a caller may need to tell its user.
+struct LoopSubdivideReport {
+    // The input was a periodic tile and at least one step ran: the border
+    // moved, so the result does not tile (its tiling.periodic is false).
+    bool periodicity_lost = false;
+};
+
 // Loop subdivision (Loop 1987; CGAL Subdivision_method_3::Loop_subdivision),
 // `iterations` times: every triangle becomes four and all vertices move
 // towards the smooth limit surface, so unlike SubdivideToMaxEdge it changes
 // the shape: it shrinks convex parts, rounds edges and corners, and border
 // vertices follow the border curve rule (corners of a patch are cut). A
 // periodic tile therefore stops matching its copies: the result has
-// tiling.periodic = false (tiling.tile is kept as the lateral extent). Normals
-// are recomputed when the input had angle-weighted ones and dropped otherwise.
-// Throws InvalidArgument for iterations outside [0, 10] or bad indices, and
-// DataError when the mesh is not an oriented 2-manifold (see cgal_bridge).
-Mesh LoopSubdivide(const Mesh& mesh, int iterations);
+// tiling.periodic = false (tiling.tile is kept as the lateral extent), and
+// report->periodicity_lost says so (with 0 iterations nothing moves and the
+// tiling is kept). To refine a tile and keep it tileable, use
+// SubdivideToMaxEdge. Normals are recomputed when the input had angle-weighted
+// ones and dropped otherwise. Throws InvalidArgument for iterations outside
+// [0, 10] or bad indices, and DataError when the mesh is not an oriented
+// 2-manifold (see cgal_bridge).
+Mesh LoopSubdivide(const Mesh& mesh, int iterations, LoopSubdivideReport* report = nullptr);
 
 }  // namespace microscatter::microgeom
