@@ -1,2 +1,3 @@
 add_subdirectory(spectral)
 add_subdirectory(microgeom)
+add_subdirectory(bsdfgen)

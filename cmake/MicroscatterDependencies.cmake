@@ -18,3 +18,9 @@ pkg_check_modules(OIIO IMPORTED_TARGET OpenImageIO)
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
+# bsdf: Embree traces rays on the CPU and builds the BVH the OpenCL kernels
+# traverse; OpenCL (ICD loader; PoCL provides a CPU device) is optional.
+find_package(embree 3 REQUIRED)
+if(MICROSCATTER_ENABLE_OPENCL)
+  find_package(OpenCL REQUIRED)
+endif()

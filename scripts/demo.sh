@@ -4,15 +4,16 @@
 #
 #   scripts/demo.sh [OUTPUT_DIR]      default: out/demo
 #
-# Until the BSDF generator lands, the main job is the spectral tool: Fresnel
-# curves of N-BK7 glass and of gold, the colour of an example spectrum, the
-# refractive index of water, sunlight's coherence length and the simulation's
-# spectral sampling; and the microgeom tool: a patch of hemispheres, subdivided,
-# roughened with ground noise, inspected and pictured.
+# The main job: bsdfgen's embedded default, a HEMISPHERES patch of glass,
+# path traced (geometric optics, all bounces) at three incident angles into a
+# BSDF file with pictures of every slice (out/demo/bsdfgen/). Then the
+# supporting tools: the spectral tool (Fresnel curves of N-BK7 and gold, a
+# colour, water's index, sunlight's coherence length, the spectral sampling)
+# and the microgeom tool (a hemisphere patch subdivided, roughened, pictured).
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 
-case "${1:-}" in -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+case "${1:-}" in -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 out="${1:-${MICROSCATTER_ROOT}/out/demo}"
 
 ensure_packages
@@ -20,8 +21,12 @@ mkdir -p "${MICROSCATTER_ROOT}/build" "${POCL_CACHE_DIR}" "$out"
 release="${MICROSCATTER_ROOT}/build/release"
 log "building the tools in ${release}"
 configure_build "$release" -DCMAKE_BUILD_TYPE=Release
-build "$release" spectral_app microgeom_app
+build "$release" spectral_app microgeom_app bsdfgen_app
 bin="$release/bin"
+
+log "running the main job: bsdfgen demo; outputs in $out/bsdfgen"
+"$bin/bsdfgen" demo -o "$out/bsdfgen"
+"$bin/bsdfgen" info "$out/bsdfgen/hemispheres.bsdf" | tee "$out/bsdfgen/hemispheres_info.txt"
 
 log "running the spectral tool; outputs in $out"
 "$bin/spectral" fresnel --ior bk7 --wavelength 550 --step 10 \

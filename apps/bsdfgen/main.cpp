@@ -1,0 +1,536 @@
+// bsdfgen: tabulated BSDFs of explicit microgeometries (thesis C5), by path
+// tracing (geometric optics GS/GM). Parses, calls microscatter::bsdf, prints.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "microscatter/bsdf/file.h"
+#include "microscatter/bsdf/pictures.h"
+#include "microscatter/bsdf/simulate.h"
+#include "microscatter/cli/cli.h"
+#include "microscatter/core/error.h"
+#include "microscatter/core/files.h"
+#include "microscatter/image/image.h"
+#include "microscatter/microgeom/io.h"
+#include "microscatter/microgeom/metrics.h"
+#include "microscatter/microgeom/procedural.h"
+#include "microscatter/spectral/spectrum.h"
+
+namespace ms = microscatter;
+namespace mg = microscatter::microgeom;
+namespace bs = microscatter::bsdf;
+
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double ParseNumber(const std::string& text, const std::string& field) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end == text.c_str() || *end != '\0' || !std::isfinite(v)) {
+        throw ms::InvalidArgument(fmt::format("{}: '{}' is not a number", field, text));
+    }
+    return v;
+}
+
+mg::PatchSize ParseSize(const std::string& text, const std::string& field) {
+    const std::size_t x = text.find_first_of("xX");
+    if (x == std::string::npos) {
+        const double s = ParseNumber(text, field);
+        return mg::PatchSize{s, s};
+    }
+    return mg::PatchSize{ParseNumber(text.substr(0, x), field),
+                         ParseNumber(text.substr(x + 1), field)};
+}
+
+// "hemispheres:radius=2,spacing=5,size=20x20" → a generated mesh. Keys are the
+// microgeom tool's option names without the dashes.
+mg::Mesh GenerateFromSpec(const std::string& spec) {
+    const std::size_t colon = spec.find(':');
+    const std::string kind_name = spec.substr(0, colon);
+    mg::ProceduralParams params = mg::DefaultProceduralParams(mg::ParseProceduralKind(kind_name));
+    std::map<std::string, std::string> values;
+    if (colon != std::string::npos) {
+        std::stringstream ss(spec.substr(colon + 1));
+        std::string item;
+        while (std::getline(ss, item, ',')) {
+            const std::size_t eq = item.find('=');
+            if (eq == std::string::npos || eq == 0) {
+                throw ms::InvalidArgument(fmt::format(
+                    "--generate {}: '{}' is not key=value (e.g. hemispheres:radius=2,spacing=5)",
+                    spec, item));
+            }
+            values[item.substr(0, eq)] = item.substr(eq + 1);
+        }
+    }
+    auto take = [&](const char* key, double& field) {
+        auto it = values.find(key);
+        if (it == values.end()) return;
+        field = ParseNumber(it->second, fmt::format("--generate {}: {}", kind_name, key));
+        values.erase(it);
+    };
+    auto take_common = [&](auto& p) {
+        auto it = values.find("size");
+        if (it != values.end()) {
+            p.size = ParseSize(it->second, "--generate size");
+            values.erase(it);
+        }
+        take("resolution", p.resolution_um);
+    };
+    std::visit(
+        [&](auto& p) {
+            using P = std::decay_t<decltype(p)>;
+            take_common(p);
+            if constexpr (std::is_same_v<P, mg::RidgedParams>) {
+                take("theta-r", p.ridge_angle_deg);
+                take("pitch", p.pitch_um);
+                take("back-wall", p.back_wall_angle_deg);
+            } else if constexpr (std::is_same_v<P, mg::SinusoidParams>) {
+                take("amplitude", p.amplitude_um);
+                take("wavelength-u", p.wavelength_u_um);
+                take("wavelength-v", p.wavelength_v_um);
+            } else if constexpr (std::is_same_v<P, mg::HemispheresParams>) {
+                take("radius", p.radius_um);
+                take("spacing", p.spacing_um);
+            } else if constexpr (std::is_same_v<P, mg::OverhangParams>) {
+                take("radius", p.radius_um);
+                take("center-height", p.center_height_um);
+                take("spacing", p.spacing_um);
+            } else if constexpr (std::is_same_v<P, mg::AxiconParams>) {
+                take("radius-x", p.radius_x_um);
+                take("radius-y", p.radius_y_um);
+                take("height", p.height_um);
+                take("spacing-x", p.spacing_x_um);
+                take("spacing-y", p.spacing_y_um);
+            }
+        },
+        params);
+    if (!values.empty()) {
+        throw ms::InvalidArgument(fmt::format(
+            "--generate {}: unknown parameter '{}' for {} (see 'microgeom generate {} --help')",
+            spec, values.begin()->first, kind_name, kind_name));
+    }
+    return mg::Generate(params);
+}
+
+std::string Percent(double v) { return fmt::format("{:.4f}", v); }
+
+void PrintSliceTable(const bs::BsdfTable& table) {
+    std::cout << fmt::format("{:>7} {:>7} {:>5} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>8} {:>7}\n",
+                             "theta_i", "phi_i", "side", "lambda", "reflected", "transm.",
+                             "absorbed", "lost", "rel.err", "samples", "Mrays", "seconds");
+    for (const bs::Slice& s : table.slices) {
+        const auto& e = s.energy;
+        std::cout << fmt::format(
+            "{:>7.2f} {:>7.2f} {:>5} {:>7.1f} {:>9} {:>9} {:>9} {:>9} {:>9.2e} {:>10} {:>8.2f} "
+            "{:>7.2f}\n",
+            s.incident.theta_deg, s.incident.phi_deg, s.incident.from_below ? "below" : "above",
+            s.wavelength_nm, Percent(e.reflected()), Percent(e.transmitted()), Percent(e.absorbed),
+            Percent(e.lost() + e.not_traced), std::max(s.relative_error_dssf, s.relative_error_peak),
+            s.samples, double(s.rays) / 1e6, s.seconds);
+    }
+}
+
+nlohmann::json EnergyJson(const bs::EnergyTerms& e) {
+    return {{"reflected_direct", e.reflected_direct},
+            {"reflected_indirect", e.reflected_indirect},
+            {"transmitted_direct", e.transmitted_direct},
+            {"transmitted_indirect", e.transmitted_indirect},
+            {"absorbed", e.absorbed},
+            {"lost_sideways", e.lost_sideways},
+            {"lost_depth", e.lost_depth},
+            {"missed", e.missed},
+            {"not_traced", e.not_traced},
+            {"dssf", e.dssf()}};
+}
+
+nlohmann::json TableJson(const bs::BsdfTable& table) {
+    const auto& m = table.metadata;
+    nlohmann::json slices = nlohmann::json::array();
+    for (const bs::Slice& s : table.slices) {
+        slices.push_back({{"theta_i_deg", s.incident.theta_deg},
+                          {"phi_i_deg", s.incident.phi_deg},
+                          {"from_below", s.incident.from_below},
+                          {"wavelength_nm", s.wavelength_nm},
+                          {"energy", EnergyJson(s.energy)},
+                          {"energy_standard_error", EnergyJson(s.energy_standard_error)},
+                          {"relative_error_dssf", s.relative_error_dssf},
+                          {"relative_error_peak", s.relative_error_peak},
+                          {"samples", s.samples},
+                          {"rays", s.rays},
+                          {"seconds", s.seconds},
+                          {"normalisation_factor", s.normalisation_factor}});
+    }
+    return {{"generator", m.generator},
+            {"created", m.created},
+            {"geometry", m.geometry_source},
+            {"geometry_hash", m.geometry_hash},
+            {"triangles", m.triangle_count},
+            {"tile_um", {m.tile_width_um, m.tile_height_um}},
+            {"material", m.material},
+            {"material_description", m.material_description},
+            {"mode", bs::ModeName(m.mode)},
+            {"boundary", bs::BoundaryName(m.boundary)},
+            {"backend", m.backend},
+            {"seed", m.seed},
+            {"resolution", {table.grid.width, table.grid.height}},
+            {"wavelengths_nm", table.wavelengths_nm},
+            {"achromatic", m.achromatic},
+            {"normalisation", bs::NormalisationName(m.normalisation)},
+            {"notes", m.notes},
+            {"slices", slices}};
+}
+
+// Incident directions from the θ and φ lists (their product) or a grid.
+std::vector<bs::IncidentDirection> Incident(const std::string& theta_list,
+                                            const std::string& phi_list,
+                                            const std::string& grid, const std::string& side) {
+    std::vector<bool> sides;
+    if (side == "above") sides = {false};
+    else if (side == "below") sides = {true};
+    else if (side == "both") sides = {false, true};
+    else throw ms::InvalidArgument(fmt::format("--side '{}': allowed above, below, both", side));
+    std::vector<bs::IncidentDirection> out;
+    for (bool below : sides) {
+        if (!grid.empty()) {
+            const std::size_t x = grid.find_first_of("xX");
+            if (x == std::string::npos) {
+                throw ms::InvalidArgument(
+                    fmt::format("--incident-grid '{}': expected NTHETAxNPHI, e.g. 75x300", grid));
+            }
+            const double nt = ParseNumber(grid.substr(0, x), "--incident-grid");
+            const double np = ParseNumber(grid.substr(x + 1), "--incident-grid");
+            auto g = bs::IncidentGrid(static_cast<int>(nt), static_cast<int>(np), below);
+            out.insert(out.end(), g.begin(), g.end());
+            continue;
+        }
+        for (double t : bs::ParseAngleList(theta_list, "--theta-i")) {
+            for (double p : bs::ParseAngleList(phi_list, "--phi-i")) {
+                out.push_back(bs::IncidentDirection{t, p, below});
+            }
+        }
+    }
+    for (const auto& d : out) d.Validate();
+    return out;
+}
+
+std::string SliceStem(const bs::IncidentDirection& d) {
+    return fmt::format("theta{:05.2f}_phi{:06.2f}{}", d.theta_deg, d.phi_deg,
+                       d.from_below ? "_below" : "");
+}
+
+void WritePictures(const bs::BsdfTable& table, const std::string& dir, const std::string& stem) {
+    std::filesystem::create_directories(dir);
+    for (std::size_t i = 0; i < table.incident.size(); ++i) {
+        for (bool log : {false, true}) {
+            bs::SlicePictureOptions opt;
+            opt.scale = log ? bs::SlicePictureOptions::Scale::kLog2
+                            : bs::SlicePictureOptions::Scale::kLinearRgb;
+            const std::string path = fmt::format("{}/{}_{}_{}.png", dir, stem,
+                                                 SliceStem(table.incident[i]), log ? "log2" : "rgb");
+            ms::image::WriteImage(path, bs::RenderSlicePicture(table, i, opt));
+        }
+    }
+}
+
+struct RunArgs {
+    std::string geometry, generate = {}, material = "dielectric:1.5";
+    std::string theta_i = "0", phi_i = "0", incident_grid, side = "above";
+    std::string res = "128", mode = "GM", boundary, backend = "auto", device, normalise = "none";
+    std::string wavelengths;
+    int bands = 0;
+    double samples = 5e6, target_error = 0.0, time_budget = 0.0;
+    std::uint64_t seed = 1;
+    int max_depth = 100, threads = 0;
+    double crease = 30.0;
+    std::string output, pictures;
+    bool json = false, quiet = false;
+};
+
+void AddRunOptions(CLI::App* cmd, RunArgs& a) {
+    cmd->add_option("--geometry", a.geometry, "microgeometry mesh (.ply, .obj, .stl, .off)");
+    cmd->add_option("--generate", a.generate,
+                    "procedural microgeometry instead: KIND[:key=value,...], e.g. "
+                    "hemispheres:radius=2,spacing=5,size=20x20 (keys as in 'microgeom generate')");
+    cmd->add_option("--material", a.material,
+                    "dielectric:N (1.5, bk7, water, ...), conductor:N+Ki (1.2+7.1i, gold, ...), "
+                    "mirror:R; @N sets the outside medium")
+        ->capture_default_str();
+    cmd->add_option("--theta-i", a.theta_i, "incident polar angles (deg, comma-separated), [0, 90)")
+        ->capture_default_str();
+    cmd->add_option("--phi-i", a.phi_i, "incident azimuths (deg, comma-separated)")
+        ->capture_default_str();
+    cmd->add_option("--incident-grid", a.incident_grid,
+                    "NTHETAxNPHI grid of incident bins instead of the lists (the thesis: 75x300)");
+    cmd->add_option("--side", a.side, "light from above, below (inside the material) or both")
+        ->capture_default_str();
+    cmd->add_option("--res", a.res, "outgoing bins per hemisphere: N or WxH (C5 Eq 11)")
+        ->capture_default_str();
+    cmd->add_option("--mode", a.mode, "GS (first interaction only) or GM (all interactions)")
+        ->capture_default_str();
+    cmd->add_option("--samples", a.samples, "paths per slice (at most; e.g. 5e6)")
+        ->capture_default_str();
+    cmd->add_option("--target-error", a.target_error,
+                    "stop a slice once the relative standard error of its DSSF and of its peak "
+                    "bins is below this (0: off)")
+        ->capture_default_str();
+    cmd->add_option("--time-budget", a.time_budget, "seconds per slice at most (0: off)")
+        ->capture_default_str();
+    cmd->add_option("--seed", a.seed, "random seed")->capture_default_str();
+    cmd->add_option("--max-depth", a.max_depth, "interactions before a path counts as lost")
+        ->capture_default_str();
+    cmd->add_option("--crease", a.crease,
+                    "shading normals: smooth across edges whose faces meet within this angle "
+                    "(deg), sharp elsewhere; 0: flat facets")
+        ->capture_default_str();
+    cmd->add_option("--boundary", a.boundary,
+                    "periodic or open; default: periodic when the patch tiles");
+    cmd->add_option("--normalise", a.normalise,
+                    "none (raw) or dssf (scale each slice so reflected + transmitted = 1, as the "
+                    "thesis does; the raw values stay in the file)")
+        ->capture_default_str();
+    cmd->add_option("--wavelengths", a.wavelengths, "wavelengths (nm, comma-separated)");
+    cmd->add_option("--bands", a.bands, "N equal bands over 380-780 nm instead of --wavelengths");
+    cmd->add_option("--backend", a.backend, "auto, embree or opencl")->capture_default_str();
+    cmd->add_option("--device", a.device,
+                    "OpenCL device: P:D or part of its name (see 'bsdfgen devices')");
+    cmd->add_option("--threads", a.threads, "Embree threads (0: all)")->capture_default_str();
+    cmd->add_option("-o,--output", a.output, "BSDF file to write (.bsdf, an OpenEXR file)");
+    cmd->add_option("--pictures", a.pictures, "folder for PNG pictures of every slice");
+    cmd->add_flag("--json", a.json, "print the result's summary as JSON");
+    cmd->add_flag("--quiet", a.quiet, "no progress bar");
+}
+
+bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_line) {
+    bs::SimulationOptions o;
+    o.mode = bs::ParseMode(a.mode);
+    o.incident = Incident(a.theta_i, a.phi_i, a.incident_grid, a.side);
+    const std::size_t x = a.res.find_first_of("xX");
+    const double w = ParseNumber(a.res.substr(0, x), "--res");
+    const double h = x == std::string::npos ? w : ParseNumber(a.res.substr(x + 1), "--res");
+    if (w < 1 || h < 1 || w != std::floor(w) || h != std::floor(h) || w > 8192 || h > 8192) {
+        throw ms::InvalidArgument(fmt::format("--res {}: bins per side must be whole, 1..8192", a.res));
+    }
+    o.grid = bs::OutgoingGrid{static_cast<int>(w), static_cast<int>(h)};
+    if (!(a.samples >= 1.0) || a.samples > 1e13 || !std::isfinite(a.samples)) {
+        throw ms::InvalidArgument(fmt::format("--samples {}: allowed 1..1e13", a.samples));
+    }
+    o.samples = static_cast<std::uint64_t>(std::llround(a.samples));
+    o.target_error = a.target_error;
+    o.time_budget_s = a.time_budget;
+    o.seed = a.seed;
+    o.max_depth = a.max_depth;
+    o.crease_deg = a.crease;
+    if (!a.boundary.empty()) o.boundary = bs::ParseBoundary(a.boundary);
+    o.normalisation = bs::ParseNormalisation(a.normalise);
+    o.backend = bs::ParseBackend(a.backend);
+    o.opencl_device = a.device;
+    o.threads = a.threads;
+    if (!a.wavelengths.empty() && a.bands > 0) {
+        throw ms::InvalidArgument("give either --wavelengths or --bands, not both");
+    }
+    if (!a.wavelengths.empty()) o.wavelengths_nm = bs::ParseAngleList(a.wavelengths, "--wavelengths");
+    if (a.bands < 0 || a.bands > 1000) {
+        throw ms::InvalidArgument(fmt::format("--bands {}: allowed 1..1000", a.bands));
+    }
+    if (a.bands > 0) o.wavelengths_nm = ms::spectral::SpectralSampling::Uniform(std::size_t(a.bands)).wavelengths_nm();
+    o.command_line = command_line;
+    bs::ValidateOptions(o);
+    return o;
+}
+
+bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
+    const auto start = std::chrono::steady_clock::now();
+    if (a.geometry.empty() == a.generate.empty()) {
+        throw ms::InvalidArgument("give the microgeometry with --geometry FILE or --generate KIND");
+    }
+    if (!a.output.empty()) ms::CheckOutputPath(a.output);
+    const bs::Material material = bs::Material::Parse(a.material);
+    const bs::SimulationOptions base = MakeOptions(a, command_line);
+    const mg::Mesh mesh = a.geometry.empty() ? GenerateFromSpec(a.generate) : mg::ReadMesh(a.geometry);
+    bs::ValidateGeometry(mesh, base);
+    bs::SimulationOptions options = base;
+    std::cerr << fmt::format("bsdfgen: {} ({} triangles, {:.3g} x {:.3g} um), {}, mode {}, {} "
+                             "slice direction{}, {} samples each at most\n",
+                             mesh.source, mesh.triangle_count(), mesh.tiling.tile.width(),
+                             mesh.tiling.tile.height(), material.Describe(), a.mode,
+                             options.incident.size(), options.incident.size() == 1 ? "" : "s",
+                             options.samples);
+    std::unique_ptr<ms::cli::ProgressBar> bar;
+    if (!a.quiet) {
+        bar = std::make_unique<ms::cli::ProgressBar>("bsdfgen", 1.0);
+        options.progress = [&bar](const bs::Progress& p) {
+            const double done = (double(p.slice) + double(p.samples) / double(p.samples_max)) /
+                                double(p.slices);
+            bar->Update(std::min(done, 1.0),
+                        fmt::format("slice {}/{}, {:.2e} samples, rel. err {:.1e}", p.slice + 1,
+                                    p.slices, double(p.samples), p.relative_error));
+        };
+    }
+    bs::BsdfTable table = bs::Simulate(mesh, material, options);
+    if (bar) bar->Finish();
+    for (std::stringstream ss(table.metadata.notes); ;) {
+        std::string line;
+        if (!std::getline(ss, line)) break;
+        std::cerr << "bsdfgen: " << line << "\n";
+    }
+    if (!a.output.empty()) {
+        bs::WriteBsdfFile(a.output, table);
+        std::cerr << fmt::format("bsdfgen: wrote {} ({} slices, {:.1f} s)\n", a.output,
+                                 table.slices.size(), Seconds(start));
+    }
+    if (!a.pictures.empty()) {
+        const std::string stem =
+            a.output.empty() ? "slice" : std::filesystem::path(a.output).stem().string();
+        WritePictures(table, a.pictures, stem);
+        std::cerr << fmt::format("bsdfgen: pictures in {}/\n", a.pictures);
+    }
+    if (a.json) {
+        ms::cli::PrintJson(TableJson(table));
+    } else {
+        PrintSliceTable(table);
+    }
+    return table;
+}
+
+std::size_t NearestIncident(const bs::BsdfTable& table, double theta, double phi, bool below) {
+    const bs::Direction want = bs::IncidentDirection{theta, phi, below}.ToDirection();
+    std::size_t best = 0;
+    double best_dot = -2.0;
+    for (std::size_t i = 0; i < table.incident.size(); ++i) {
+        const bs::Direction d = table.incident[i].ToDirection();
+        const double dot = d.x * want.x + d.y * want.y + d.z * want.z;
+        if (dot > best_dot) {
+            best_dot = dot;
+            best = i;
+        }
+    }
+    return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{
+        "bsdfgen: tabulated BSDF of an explicit microgeometry by path tracing (geometric optics: "
+        "shadowing, masking, multiple scattering; thesis C5). Results are OpenEXR files "
+        "(docs/formats/bsdf.md) with every slice, both hemispheres, per-bin errors and energy "
+        "terms.",
+        "bsdfgen"};
+    ms::cli::ConfigureApp(app);
+    app.require_subcommand(1);
+    std::string command_line;
+    for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
+
+    RunArgs run_args;
+    auto* run = app.add_subcommand("run", "Compute a BSDF: every incident direction and wavelength");
+    AddRunOptions(run, run_args);
+    run->get_option("--output")->required();
+
+    std::string slice_path, slice_out, slice_term = "total";
+    double slice_theta = 0.0, slice_phi = 0.0;
+    bool slice_log = false, slice_below = false, slice_raw = false;
+    double slice_exposure = 0.0;
+    auto* slice = app.add_subcommand("slice", "Picture of one slice (nearest incident direction)");
+    slice->add_option("file", slice_path, "BSDF file")->required();
+    slice->add_option("--theta-i", slice_theta, "incident polar angle (deg)")->capture_default_str();
+    slice->add_option("--phi-i", slice_phi, "incident azimuth (deg)")->capture_default_str();
+    slice->add_flag("--below", slice_below, "the slice for light from below");
+    slice->add_flag("--log", slice_log, "log2 false colour over 2^-10..2^10 (C5 Fig. 5)");
+    slice->add_option("--term", slice_term, "total, direct (one interaction) or indirect")
+        ->capture_default_str();
+    slice->add_option("--exposure", slice_exposure, "linear scale: f·exposure = 1 is white (0: auto)")
+        ->capture_default_str();
+    slice->add_flag("--raw", slice_raw, "ignore the file's normalisation");
+    slice->add_option("-o,--output", slice_out, "picture to write (.png)")->required();
+
+    std::string info_path;
+    bool info_json = false;
+    auto* info = app.add_subcommand("info", "Per slice: incidence, energy terms, errors, cost");
+    info->add_option("file", info_path, "BSDF file")->required();
+    info->add_flag("--json", info_json, "machine-readable output");
+
+    std::string demo_dir = "out/demo/bsdfgen";
+    double demo_samples = 1e6;
+    auto* demo = app.add_subcommand(
+        "demo", "End to end on an embedded default: a HEMISPHERES patch (glass, n = 1.5)");
+    demo->add_option("-o,--output", demo_dir, "folder for the BSDF file and pictures")
+        ->capture_default_str();
+    demo->add_option("--samples", demo_samples, "paths per slice")->capture_default_str();
+
+    auto* devices = app.add_subcommand("devices", "List the OpenCL devices --device can name");
+
+    return ms::cli::Run(app, argc, argv, [&] {
+        if (run->parsed()) {
+            RunSimulation(run_args, command_line);
+        } else if (slice->parsed()) {
+            ms::CheckOutputPath(slice_out);
+            const bs::BsdfTable summary = bs::ReadBsdfSummary(slice_path);
+            const std::size_t i = NearestIncident(summary, slice_theta, slice_phi, slice_below);
+            // A table of this incident direction alone, read part by part.
+            bs::BsdfTable table;
+            table.metadata = summary.metadata;
+            table.grid = summary.grid;
+            table.wavelengths_nm = summary.wavelengths_nm;
+            table.incident = {summary.incident[i]};
+            for (std::size_t l = 0; l < table.wavelengths_nm.size(); ++l) {
+                table.slices.push_back(bs::ReadBsdfSlice(slice_path, i, l));
+            }
+            bs::SlicePictureOptions opt;
+            opt.scale = slice_log ? bs::SlicePictureOptions::Scale::kLog2
+                                  : bs::SlicePictureOptions::Scale::kLinearRgb;
+            opt.exposure = slice_exposure;
+            opt.apply_normalisation = !slice_raw;
+            if (slice_term == "direct") opt.term = bs::SlicePictureOptions::Term::kDirect;
+            else if (slice_term == "indirect") opt.term = bs::SlicePictureOptions::Term::kIndirect;
+            else if (slice_term != "total") {
+                throw ms::InvalidArgument(fmt::format(
+                    "--term '{}': allowed total, direct, indirect", slice_term));
+            }
+            ms::image::WriteImage(slice_out, bs::RenderSlicePicture(table, 0, opt));
+            const auto& d = table.incident[0];
+            std::cerr << fmt::format("bsdfgen: wrote {} (slice theta_i = {} deg, phi_i = {} deg{})\n",
+                                     slice_out, d.theta_deg, d.phi_deg,
+                                     d.from_below ? ", from below" : "");
+        } else if (info->parsed()) {
+            const bs::BsdfTable table = bs::ReadBsdfSummary(info_path);
+            if (info_json) {
+                ms::cli::PrintJson(TableJson(table));
+            } else {
+                const auto& m = table.metadata;
+                std::cout << fmt::format(
+                    "geometry: {} ({} triangles, {:.4g} x {:.4g} um, hash {})\nmaterial: {}\n"
+                    "mode: {}, boundary {}, {}x{} bins per hemisphere, seed {}\nbackend: {}\n"
+                    "normalisation: {}\nwavelengths (nm): {}{}\n",
+                    m.geometry_source, m.triangle_count, m.tile_width_um, m.tile_height_um,
+                    m.geometry_hash, m.material_description, bs::ModeName(m.mode),
+                    bs::BoundaryName(m.boundary), table.grid.width, table.grid.height, m.seed,
+                    m.backend, bs::NormalisationName(m.normalisation),
+                    fmt::join(table.wavelengths_nm, ", "), m.achromatic ? " (achromatic)" : "");
+                PrintSliceTable(table);
+            }
+        } else if (demo->parsed()) {
+            RunArgs a;
+            a.generate = "hemispheres";
+            a.material = "dielectric:1.5";
+            a.theta_i = "0,30,60";
+            a.samples = demo_samples;
+            std::filesystem::create_directories(demo_dir);
+            a.output = demo_dir + "/hemispheres.bsdf";
+            a.pictures = demo_dir;
+            const std::string mesh_path = demo_dir + "/hemispheres.ply";
+            mg::WriteMesh(mesh_path, GenerateFromSpec(a.generate));
+            std::cerr << fmt::format("bsdfgen: demo: HEMISPHERES patch written to {}\n", mesh_path);
+            RunSimulation(a, command_line);
+        } else if (devices->parsed()) {
+            for (const std::string& line : bs::ListOpenClDevices()) std::cout << line << "\n";
+        }
+    });
+}

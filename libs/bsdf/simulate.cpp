@@ -1,0 +1,594 @@
+#include "microscatter/bsdf/simulate.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <numeric>
+
+#include "backend.h"
+#include "shading_normals.h"
+#include "microscatter/core/error.h"
+#include "microscatter/microgeom/io.h"
+#include "microscatter/microgeom/metrics.h"
+#include "microscatter/spectral/fresnel.h"
+#include "microscatter/spectral/spectrum.h"
+
+namespace microscatter::bsdf {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// F_r(cos) tables of a conductor: entries per wavelength (linear between
+// them; 1024 keep the interpolation error below 1e-6 for the metals here).
+constexpr int kFresnelTableSize = 1024;
+// Largest stratified grid of one pass: 512² = 262144 samples.
+constexpr int kMaxGrid = 512;
+
+std::string HexHash(const microgeom::Mesh& mesh) {
+    // FNV-1a 64 over the positions and triangles as stored.
+    std::uint64_t h = 14695981039346656037ull;
+    auto feed = [&h](const void* data, std::size_t bytes) {
+        const auto* p = static_cast<const unsigned char*>(data);
+        for (std::size_t i = 0; i < bytes; ++i) {
+            h ^= p[i];
+            h *= 1099511628211ull;
+        }
+    };
+    feed(mesh.positions.data(), mesh.positions.size() * sizeof(microgeom::Vec3f));
+    feed(mesh.triangles.data(), mesh.triangles.size() * sizeof(microgeom::Triangle));
+    return fmt::format("{:016x}", h);
+}
+
+std::string NowUtc() {
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char buffer[32];
+    std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buffer;
+}
+
+// Per-sample sums of one weight channel over a slice: the bins (direct and
+// indirect, value and square) and the energy categories.
+struct Accumulator {
+    explicit Accumulator(std::size_t bins)
+        : direct(bins, 0.0), indirect(bins, 0.0), square(bins, 0.0) {}
+    std::vector<double> direct, indirect, square;
+    // Sums of x and x² per category, x the sample's weight in it.
+    enum Category {
+        kReflDirect,
+        kReflIndirect,
+        kTransDirect,
+        kTransIndirect,
+        kAbsorbed,
+        kLostSide,
+        kLostDepth,
+        kMissed,
+        kNotTraced,
+        kDssf,
+        kCategories
+    };
+    double sum[kCategories] = {};
+    double sum2[kCategories] = {};
+    std::uint64_t samples = 0;
+
+    void Add(Category c, double x) {
+        sum[c] += x;
+        sum2[c] += x * x;
+    }
+};
+
+// from_below: the light comes from the lower half-space, so the lower
+// hemisphere holds its reflection and the upper its transmission.
+void Accumulate(const MsPathOutcome* outcomes, const float* weights, std::size_t count,
+                std::size_t n_weights, std::size_t bins_per_hemisphere, bool from_below,
+                std::vector<Accumulator>& acc) {
+    const std::size_t channels = acc.size();
+    for (std::size_t s = 0; s < count; ++s) {
+        const MsPathOutcome& o = outcomes[s];
+        for (std::size_t c = 0; c < channels; ++c) {
+            Accumulator& a = acc[c];
+            const double w = n_weights == 0 ? 1.0 : double(weights[s * n_weights + c]);
+            if (w < 1.0) a.Add(Accumulator::kAbsorbed, 1.0 - w);
+            if (o.bin >= 0) {
+                const auto bin = static_cast<std::size_t>(o.bin);
+                const bool reflected = (bin < bins_per_hemisphere) != from_below;
+                const bool direct = o.depth == 1;
+                (direct ? a.direct : a.indirect)[bin] += w;
+                a.square[bin] += w * w;
+                a.Add(reflected ? (direct ? Accumulator::kReflDirect : Accumulator::kReflIndirect)
+                            : (direct ? Accumulator::kTransDirect : Accumulator::kTransIndirect),
+                      w);
+                a.Add(Accumulator::kDssf, w);
+            } else if (o.bin == MS_LOST_SIDE) {
+                a.Add(Accumulator::kLostSide, w);
+            } else if (o.bin == MS_LOST_DEPTH) {
+                a.Add(Accumulator::kLostDepth, w);
+            } else if (o.bin == MS_MISSED) {
+                a.Add(Accumulator::kMissed, w);
+            } else {
+                a.Add(Accumulator::kNotTraced, w);
+            }
+        }
+    }
+    for (auto& a : acc) a.samples += count;
+}
+
+// Mean and standard error of the mean of per-sample values with sums s, s2.
+double StandardError(double s, double s2, double n) {
+    if (n < 2.0) return 0.0;
+    const double mean = s / n;
+    return std::sqrt(std::max(0.0, s2 / n - mean * mean) / (n - 1.0));
+}
+
+// The slice's values and errors from its sums (f = (WH/4)·Σw/N, see simulate.h).
+void FillSlice(const Accumulator& a, const OutgoingGrid& grid, Slice& slice) {
+    const double n = double(a.samples);
+    const double scale = 1.0 / grid.projected_solid_angle();
+    const std::size_t bins = grid.bin_count();
+    slice.direct.assign(bins, 0.0f);
+    slice.indirect.assign(bins, 0.0f);
+    slice.standard_error.assign(bins, 0.0f);
+    double peak = 0.0;
+    for (std::size_t b = 0; b < bins; ++b) {
+        slice.direct[b] = static_cast<float>(scale * a.direct[b] / n);
+        slice.indirect[b] = static_cast<float>(scale * a.indirect[b] / n);
+        slice.standard_error[b] = static_cast<float>(
+            scale * StandardError(a.direct[b] + a.indirect[b], a.square[b], n));
+        peak = std::max(peak, slice.Value(b));
+    }
+    double worst = 0.0;
+    if (peak > 0.0) {
+        for (std::size_t b = 0; b < bins; ++b) {
+            const double v = slice.Value(b);
+            if (v >= 0.5 * peak) worst = std::max(worst, double(slice.standard_error[b]) / v);
+        }
+    }
+    slice.relative_error_peak = worst;
+    auto mean = [&](Accumulator::Category c) { return a.sum[c] / n; };
+    auto error = [&](Accumulator::Category c) { return StandardError(a.sum[c], a.sum2[c], n); };
+    auto fill = [&](EnergyTerms& e, auto&& f) {
+        e.reflected_direct = f(Accumulator::kReflDirect);
+        e.reflected_indirect = f(Accumulator::kReflIndirect);
+        e.transmitted_direct = f(Accumulator::kTransDirect);
+        e.transmitted_indirect = f(Accumulator::kTransIndirect);
+        e.absorbed = f(Accumulator::kAbsorbed);
+        e.lost_sideways = f(Accumulator::kLostSide);
+        e.lost_depth = f(Accumulator::kLostDepth);
+        e.missed = f(Accumulator::kMissed);
+        e.not_traced = f(Accumulator::kNotTraced);
+    };
+    fill(slice.energy, mean);
+    fill(slice.energy_standard_error, error);
+    const double dssf = mean(Accumulator::kDssf);
+    slice.relative_error_dssf = dssf > 0.0 ? error(Accumulator::kDssf) / dssf : 0.0;
+    slice.samples = a.samples;
+}
+
+// The stratified grid of a pass for a sample budget: as large as the budget
+// allows (whole passes), a multiple of the 8×8 tiles, at most kMaxGrid.
+int PassGrid(std::uint64_t samples) {
+    const auto side = static_cast<int>(std::floor(std::sqrt(double(samples))));
+    return std::clamp(side / MS_TILE * MS_TILE, MS_TILE, kMaxGrid);
+}
+
+detail::TraceScene MakeTraceScene(const microgeom::Mesh& mesh, Boundary boundary,
+                                  double crease_deg) {
+    detail::TraceScene scene;
+    scene.mesh = &mesh;
+    scene.smooth = crease_deg > 0.0;
+    std::vector<float> normals = detail::TriangleNormals(mesh, crease_deg);
+    if (scene.smooth) {
+        scene.face_normals = std::move(normals);
+    } else {
+        scene.face_normals.resize(3 * mesh.triangles.size());
+        for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+            for (std::size_t a = 0; a < 3; ++a) scene.face_normals[3 * t + a] = normals[12 * t + a];
+        }
+    }
+    const microgeom::Box3 b = microgeom::Bounds(mesh);
+    microgeom::Box2 tile = mesh.tiling.tile;
+    if (!(tile.width() > 0.0 && tile.height() > 0.0)) {
+        tile = microgeom::Box2{b.min.x, b.min.y, b.max.x, b.max.y};
+    }
+    const double extent = std::max({tile.width(), tile.height(), double(b.max.z - b.min.z)});
+    // Offsets well above float resolution at the patch's coordinates (about
+    // 1e-7 of them) and well below any feature (0.3 µm edges at 20 µm: 1.5e-2).
+    const double margin = 1e-4 * extent;
+    scene.eps = static_cast<float>(2e-5 * extent);
+    scene.periodic = boundary == Boundary::kPeriodic;
+    scene.footprint[0] = static_cast<float>(tile.min_x);
+    scene.footprint[1] = static_cast<float>(tile.min_y);
+    scene.footprint[2] = static_cast<float>(tile.max_x);
+    scene.footprint[3] = static_cast<float>(tile.max_y);
+    if (scene.periodic) {
+        scene.box_min[0] = scene.footprint[0];
+        scene.box_min[1] = scene.footprint[1];
+        scene.box_max[0] = scene.footprint[2];
+        scene.box_max[1] = scene.footprint[3];
+    } else {
+        scene.box_min[0] = static_cast<float>(std::min<double>(b.min.x, tile.min_x) - margin);
+        scene.box_min[1] = static_cast<float>(std::min<double>(b.min.y, tile.min_y) - margin);
+        scene.box_max[0] = static_cast<float>(std::max<double>(b.max.x, tile.max_x) + margin);
+        scene.box_max[1] = static_cast<float>(std::max<double>(b.max.y, tile.max_y) + margin);
+    }
+    scene.box_min[2] = static_cast<float>(b.min.z - margin);
+    scene.box_max[2] = static_cast<float>(b.max.z + margin);
+    return scene;
+}
+
+}  // namespace
+
+std::string_view BackendName(BackendKind kind) {
+    switch (kind) {
+        case BackendKind::kAuto: return "auto";
+        case BackendKind::kEmbree: return "embree";
+        case BackendKind::kOpenCl: return "opencl";
+    }
+    return "?";
+}
+
+BackendKind ParseBackend(std::string_view name) {
+    for (BackendKind k : {BackendKind::kAuto, BackendKind::kEmbree, BackendKind::kOpenCl}) {
+        if (name == BackendName(k)) return k;
+    }
+    throw InvalidArgument(
+        fmt::format("unknown backend '{}': allowed auto, embree, opencl", name));
+}
+
+std::vector<std::string> ListOpenClDevices() { return detail::ListOpenClDevices(); }
+
+BackendChoice ChooseBackend(const SimulationOptions& options) {
+    switch (options.backend) {
+        case BackendKind::kEmbree: return {BackendKind::kEmbree, "embree (asked for)"};
+        case BackendKind::kOpenCl: return {BackendKind::kOpenCl, "opencl (asked for)"};
+        case BackendKind::kAuto: break;
+    }
+    if (!options.opencl_device.empty()) {
+        return {BackendKind::kOpenCl, "opencl: a device was named (--device)"};
+    }
+    // docs/benchmarks.md (bsdf_backends): on this project's CPU machines Embree
+    // traces faster than the OpenCL kernels on PoCL, so it is the default;
+    // OpenCL is for GPUs, picked with --backend opencl or --device.
+    return {BackendKind::kEmbree, "embree: fastest on the CPU (docs/benchmarks.md)"};
+}
+
+void ValidateOptions(const SimulationOptions& options) {
+    if (options.incident.empty()) {
+        throw InvalidArgument("no incident directions given (--theta-i)");
+    }
+    for (const auto& d : options.incident) d.Validate();
+    options.grid.Validate();
+    if (options.samples == 0) {
+        throw InvalidArgument("--samples must be at least 1 per slice");
+    }
+    if (!(options.target_error >= 0.0) || !std::isfinite(options.target_error)) {
+        throw InvalidArgument(fmt::format(
+            "--target-error {} must be a relative error >= 0 (0 = off)", options.target_error));
+    }
+    if (options.target_error > 0.0 && options.target_error >= 1.0) {
+        throw InvalidArgument(fmt::format(
+            "--target-error {} is a relative standard error and must be below 1 (e.g. 0.01)",
+            options.target_error));
+    }
+    if (!(options.time_budget_s >= 0.0) || !std::isfinite(options.time_budget_s)) {
+        throw InvalidArgument(fmt::format(
+            "--time-budget {} s must be >= 0 (0 = off)", options.time_budget_s));
+    }
+    if (options.max_depth < 1 || options.max_depth > 100000) {
+        throw InvalidArgument(
+            fmt::format("--max-depth {} is outside 1..100000", options.max_depth));
+    }
+    if (!(options.crease_deg >= 0.0 && options.crease_deg <= 180.0)) {
+        throw InvalidArgument(fmt::format(
+            "--crease {} deg is outside [0, 180] (0: flat facets)", options.crease_deg));
+    }
+    if (options.max_wraps < 0) {
+        throw InvalidArgument(fmt::format("max_wraps {} must be >= 0", options.max_wraps));
+    }
+    if (options.threads < 0) {
+        throw InvalidArgument(fmt::format("--threads {} must be >= 0", options.threads));
+    }
+    for (std::size_t i = 0; i < options.wavelengths_nm.size(); ++i) {
+        const double w = options.wavelengths_nm[i];
+        if (!(w > 0.0) || !std::isfinite(w) || (i > 0 && w <= options.wavelengths_nm[i - 1])) {
+            throw InvalidArgument(fmt::format(
+                "wavelengths must be positive and strictly increasing (nm); entry {} is {}", i + 1,
+                w));
+        }
+    }
+    if (options.mode == Mode::kWS || options.mode == Mode::kWM) {
+        throw InvalidArgument(fmt::format(
+            "mode {} (wave optics) is not available yet: this version computes the geometric "
+            "optics modes GS and GM",
+            ModeName(options.mode)));
+    }
+}
+
+void ValidateGeometry(const microgeom::Mesh& mesh, const SimulationOptions& options) {
+    const std::string source = mesh.source.empty() ? "the mesh" : mesh.source;
+    if (mesh.empty()) throw InvalidArgument(fmt::format("{}: has no triangles", source));
+    microgeom::CheckIndices(mesh);
+    const microgeom::ValidationReport report = microgeom::Validate(mesh);
+    using microgeom::DefectKind;
+    for (DefectKind kind : {DefectKind::kNonFiniteVertex, DefectKind::kIndexOutOfRange,
+                            DefectKind::kInconsistentOrientation, DefectKind::kNonManifoldEdge}) {
+        if (report.count(kind) == 0) continue;
+        std::string why;
+        if (kind == DefectKind::kInconsistentOrientation || kind == DefectKind::kNonManifoldEdge) {
+            why = ": the surface separates the incident medium (the side its normals point to) "
+                  "from the material, so its orientation must be consistent; try "
+                  "'microgeom import --repair'";
+        }
+        throw InvalidArgument(fmt::format("{}: {}{}\n{}", source, microgeom::DefectKindName(kind),
+                                          why, report.Summary()));
+    }
+    if (options.boundary == Boundary::kPeriodic && !mesh.tiling.periodic) {
+        throw InvalidArgument(fmt::format(
+            "{}: --boundary periodic, but the patch does not tile (its file or generator does not "
+            "say it is periodic); use --boundary open",
+            source));
+    }
+}
+
+BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
+                   const SimulationOptions& options) {
+    ValidateOptions(options);
+    ValidateGeometry(mesh, options);
+    const Boundary boundary = options.boundary.value_or(
+        mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen);
+
+    BsdfTable table;
+    table.grid = options.grid;
+    table.incident = options.incident;
+    std::vector<std::string> notes;
+    const bool achromatic_material = material.wavelength_independent();
+    if (!options.wavelengths_nm.empty()) {
+        table.wavelengths_nm = options.wavelengths_nm;
+    } else if (achromatic_material) {
+        table.wavelengths_nm = {550.0};
+        table.metadata.achromatic = true;
+        notes.push_back(
+            "wavelengths: one (the material's index does not depend on wavelength, so the "
+            "geometric-optics result is the same at every wavelength)");
+    } else {
+        table.wavelengths_nm = spectral::SpectralSampling::Uniform().wavelengths_nm();
+        notes.push_back(fmt::format(
+            "wavelengths: {} bands over 380-780 nm (the material's index depends on wavelength)",
+            table.wavelengths_nm.size()));
+    }
+    material.CheckWavelengths(table.wavelengths_nm.front(), table.wavelengths_nm.back());
+    const std::size_t n_lambda = table.wavelengths_nm.size();
+
+    const detail::TraceScene scene = MakeTraceScene(mesh, boundary, options.crease_deg);
+    const BackendChoice choice = ChooseBackend(options);
+    std::unique_ptr<detail::TraceBackend> backend =
+        choice.kind == BackendKind::kOpenCl
+            ? detail::MakeOpenClBackend(scene, options.opencl_device)
+            : detail::MakeEmbreeBackend(scene, options.threads);
+    notes.push_back(fmt::format("backend: {} [{}]", choice.reason, backend->device()));
+    notes.push_back(options.crease_deg > 0.0
+                        ? fmt::format("normals: smooth across edges within {} deg, sharp beyond "
+                                      "(--crease)",
+                                      options.crease_deg)
+                        : std::string("normals: flat facets (--crease 0)"));
+    notes.push_back(fmt::format("boundary: {}{}", BoundaryName(boundary),
+                                options.boundary ? " (asked for)"
+                                : boundary == Boundary::kPeriodic
+                                    ? " (the patch tiles)"
+                                    : " (the patch does not say it tiles)"));
+    const int grid = PassGrid(options.samples);
+    const std::uint64_t per_pass = std::uint64_t(grid) * std::uint64_t(grid);
+    const std::uint64_t max_passes =
+        std::max<std::uint64_t>(1, (options.samples + per_pass / 2) / per_pass);
+    if (max_passes * per_pass != options.samples) {
+        notes.push_back(fmt::format(
+            "samples: {} per slice requested, {} passes of {}x{} stratified samples = {}",
+            options.samples, max_passes, grid, grid, max_passes * per_pass));
+    }
+
+    BsdfMetadata& meta = table.metadata;
+    meta.generator = "microscatter bsdfgen 0.1.0";
+    meta.created = NowUtc();
+    meta.command_line = options.command_line;
+    meta.geometry_source = mesh.source;
+    meta.geometry_hash = HexHash(mesh);
+    meta.triangle_count = mesh.triangle_count();
+    meta.tile_width_um = scene.footprint[2] - scene.footprint[0];
+    meta.tile_height_um = scene.footprint[3] - scene.footprint[1];
+    meta.height_um = double(scene.box_max[2] - scene.box_min[2]);
+    meta.material = material.spec();
+    meta.material_description = material.Describe();
+    meta.mode = options.mode;
+    meta.boundary = boundary;
+    meta.backend = fmt::format("{} ({})", backend->name(), backend->device());
+    meta.seed = options.seed;
+    meta.max_depth = options.max_depth;
+    meta.normalisation = options.normalisation;
+
+    table.slices.resize(table.incident.size() * n_lambda);
+    const std::size_t bins = table.grid.bin_count();
+
+    // One trace group: the wavelengths one set of paths stands for (all of
+    // them for a mirror, conductor or wavelength-independent dielectric;
+    // one each for a dispersive dielectric, whose paths differ by λ).
+    struct Group {
+        std::vector<std::size_t> lambdas;  // slices (wavelength indices) it fills
+        float eta_outside = 1.0f, eta_inside = 1.0f;
+        int n_weights = 0;
+        std::vector<float> fresnel;
+    };
+    std::vector<Group> groups;
+    std::vector<std::size_t> all(n_lambda);
+    std::iota(all.begin(), all.end(), 0);
+    switch (material.kind()) {
+        case MaterialKind::kMirror: {
+            Group g;
+            g.lambdas = all;
+            g.n_weights = 1;
+            groups.push_back(g);
+            break;
+        }
+        case MaterialKind::kConductor: {
+            Group g;
+            g.lambdas = all;
+            // One weight channel per distinct index (one if it is constant).
+            const std::size_t channels = achromatic_material ? 1 : n_lambda;
+            g.n_weights = static_cast<int>(channels);
+            if (channels > MS_MAX_WEIGHTS) {
+                throw InvalidArgument(fmt::format(
+                    "{} wavelengths: a conductor is traced with at most {} at once",
+                    channels, MS_MAX_WEIGHTS));
+            }
+            g.fresnel.resize(channels * kFresnelTableSize);
+            for (std::size_t c = 0; c < channels; ++c) {
+                const double lambda = table.wavelengths_nm[c];
+                const std::complex<double> n_in = material.InsideIndex(lambda);
+                const double n_out = material.OutsideIndex(lambda);
+                for (int k = 0; k < kFresnelTableSize; ++k) {
+                    const double cos_i = double(k) / (kFresnelTableSize - 1);
+                    g.fresnel[c * kFresnelTableSize + std::size_t(k)] = static_cast<float>(
+                        spectral::FresnelReflectanceTransmittance(cos_i, n_out, n_in)
+                            .Reflectance());
+                }
+            }
+            groups.push_back(g);
+            break;
+        }
+        case MaterialKind::kDielectric: {
+            const std::size_t count = achromatic_material ? 1 : n_lambda;
+            for (std::size_t l = 0; l < count; ++l) {
+                Group g;
+                g.lambdas = achromatic_material ? all : std::vector<std::size_t>{l};
+                g.eta_inside = static_cast<float>(material.InsideIndex(table.wavelengths_nm[l]).real());
+                g.eta_outside = static_cast<float>(material.OutsideIndex(table.wavelengths_nm[l]));
+                groups.push_back(g);
+            }
+            break;
+        }
+    }
+    if (achromatic_material && n_lambda > 1) {
+        notes.push_back(fmt::format(
+            "wavelengths: one trace stands for all {} (the index does not depend on wavelength)",
+            n_lambda));
+    }
+
+    std::vector<MsPathOutcome> outcomes(per_pass);
+    const std::size_t total_slices = table.incident.size() * groups.size();
+    std::size_t slice_counter = 0;
+    for (std::size_t i = 0; i < table.incident.size(); ++i) {
+        const Direction wi = table.incident[i].ToDirection();
+        for (const Group& g : groups) {
+            MsSliceParams p{};
+            // The key depends on the incident direction only, so the
+            // wavelengths of a dispersive dielectric share their random
+            // numbers (their noise is correlated, and colours stay smooth).
+            p.key = MsMix64(options.seed ^ MsMix64(0x5DEECE66Dull + i));
+            for (int a = 0; a < 3; ++a) {
+                p.box_min[a] = scene.box_min[a];
+                p.box_max[a] = scene.box_max[a];
+            }
+            p.wi[0] = static_cast<float>(wi.x);
+            p.wi[1] = static_cast<float>(wi.y);
+            p.wi[2] = static_cast<float>(wi.z);
+            std::memcpy(p.footprint, scene.footprint, sizeof p.footprint);
+            p.eta_outside = g.eta_outside;
+            p.eta_inside = g.eta_inside;
+            p.mirror_reflectance = static_cast<float>(material.mirror_reflectance());
+            p.eps = scene.eps;
+            p.smooth = scene.smooth ? 1 : 0;
+            p.material = material.kind() == MaterialKind::kDielectric  ? MS_MATERIAL_DIELECTRIC
+                         : material.kind() == MaterialKind::kConductor ? MS_MATERIAL_CONDUCTOR
+                                                                       : MS_MATERIAL_MIRROR;
+            p.periodic = scene.periodic ? 1 : 0;
+            p.max_depth = options.max_depth;
+            p.max_wraps = options.max_wraps;
+            p.single_bounce = options.mode == Mode::kGS ? 1 : 0;
+            p.res_w = table.grid.width;
+            p.res_h = table.grid.height;
+            p.grid = grid;
+            p.n_weights = g.n_weights;
+            p.fresnel_size = g.fresnel.empty() ? 0 : kFresnelTableSize;
+
+            const std::size_t channels = g.n_weights == 0 ? 1 : std::size_t(g.n_weights);
+            std::vector<Accumulator> acc(channels, Accumulator(bins));
+            std::vector<float> weights(per_pass * std::size_t(g.n_weights));
+            std::uint64_t rays = 0;
+            const auto start = Clock::now();
+            Slice probe;
+            for (std::uint64_t pass = 0; pass < max_passes; ++pass) {
+                p.pass = static_cast<ms_u32>(pass);
+                rays += backend->TracePass(p, g.fresnel, outcomes.data(), weights.data());
+                Accumulate(outcomes.data(), weights.data(), per_pass, std::size_t(g.n_weights),
+                           table.grid.bins_per_hemisphere(), table.incident[i].from_below, acc);
+                const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+                double worst = 0.0;
+                const bool check_error = options.target_error > 0.0 && pass >= 1;
+                if (check_error || options.progress) {
+                    for (const auto& a : acc) {
+                        FillSlice(a, table.grid, probe);
+                        worst = std::max({worst, probe.relative_error_dssf,
+                                          probe.relative_error_peak});
+                    }
+                }
+                if (options.progress) {
+                    options.progress(Progress{slice_counter, total_slices, acc[0].samples,
+                                              max_passes * per_pass, worst, seconds});
+                }
+                if (check_error && worst <= options.target_error) break;
+                if (options.time_budget_s > 0.0 && seconds >= options.time_budget_s) break;
+            }
+            const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+            for (std::size_t k = 0; k < g.lambdas.size(); ++k) {
+                const std::size_t l = g.lambdas[k];
+                Slice& slice = table.At(i, l);
+                FillSlice(acc[std::min(k, channels - 1)], table.grid, slice);
+                slice.incident = table.incident[i];
+                slice.wavelength_nm = table.wavelengths_nm[l];
+                slice.rays = rays;
+                slice.seconds = seconds;
+                const double dssf = slice.energy.dssf();
+                slice.normalisation_factor =
+                    options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
+            }
+            ++slice_counter;
+        }
+    }
+
+    // Warnings the user should see: where the method's assumptions fail.
+    double worst_missed = 0.0, worst_depth = 0.0, worst_side = 0.0;
+    for (const Slice& s : table.slices) {
+        worst_missed = std::max(worst_missed, s.energy.missed);
+        worst_depth = std::max(worst_depth, s.energy.lost_depth);
+        worst_side = std::max(worst_side, s.energy.lost_sideways);
+    }
+    if (worst_missed > 0.0 && boundary == Boundary::kPeriodic) {
+        notes.push_back(fmt::format(
+            "warning: up to {:.3g} of the flux crossed the patch without meeting it: the surface "
+            "has holes",
+            worst_missed));
+    }
+    if (worst_depth > 1e-3) {
+        notes.push_back(fmt::format(
+            "warning: up to {:.3g} of the flux was lost to the depth limit ({} interactions); "
+            "raise --max-depth",
+            worst_depth, options.max_depth));
+    }
+    if (worst_side > 0.01) {
+        notes.push_back(fmt::format(
+            "warning: up to {:.3g} of the flux left through the sides of the open patch: the "
+            "result describes this finite patch, not a surface tiled with it",
+            worst_side));
+    }
+    for (std::size_t k = 0; k < notes.size(); ++k) {
+        meta.notes += notes[k];
+        if (k + 1 < notes.size()) meta.notes += '\n';
+    }
+    return table;
+}
+
+}  // namespace microscatter::bsdf

@@ -1,0 +1,179 @@
+// BsdfTable's consistency checks and the normalisation names.
+#include "microscatter/bsdf/table.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <string>
+
+#include "microscatter/core/error.h"
+#include "table_internal.h"
+
+namespace microscatter::bsdf {
+
+namespace {
+
+std::string Lower(std::string_view text) {
+    std::string lower(text);
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return lower;
+}
+
+// The energy fractions are estimates of fractions of the incident flux: finite
+// and non-negative (their sum is checked by the generator's tests, not here:
+// a table read from a file keeps whatever it held).
+void CheckEnergy(const EnergyTerms& e, const std::string& where) {
+    const struct {
+        const char* name;
+        double value;
+    } terms[] = {{"reflected_direct", e.reflected_direct},
+                 {"reflected_indirect", e.reflected_indirect},
+                 {"transmitted_direct", e.transmitted_direct},
+                 {"transmitted_indirect", e.transmitted_indirect},
+                 {"absorbed", e.absorbed},
+                 {"lost_sideways", e.lost_sideways},
+                 {"lost_depth", e.lost_depth},
+                 {"missed", e.missed},
+                 {"not_traced", e.not_traced}};
+    for (const auto& term : terms) {
+        if (!std::isfinite(term.value) || term.value < 0.0) {
+            throw DataError(
+                fmt::format("{}.{} is {}; must be finite and >= 0", where, term.name, term.value));
+        }
+    }
+}
+
+void CheckBins(const std::vector<float>& bins, std::size_t expected, const std::string& where) {
+    if (bins.size() != expected) {
+        throw DataError(
+            fmt::format("{} holds {} values; the grid needs {}", where, bins.size(), expected));
+    }
+    for (std::size_t k = 0; k < bins.size(); ++k) {
+        if (!std::isfinite(bins[k]) || bins[k] < 0.0f) {
+            throw DataError(fmt::format("{}[{}] is {}; must be finite and >= 0 (bin {} of {})",
+                                        where, k, bins[k], k, expected));
+        }
+    }
+}
+
+bool SameIncident(const IncidentDirection& a, const IncidentDirection& b) {
+    return a.theta_deg == b.theta_deg && a.phi_deg == b.phi_deg && a.from_below == b.from_below;
+}
+
+}  // namespace
+
+std::string_view NormalisationName(Normalisation normalisation) {
+    switch (normalisation) {
+        case Normalisation::kNone:
+            return "none";
+        case Normalisation::kDssf:
+            return "dssf";
+    }
+    return "none";
+}
+
+Normalisation ParseNormalisation(std::string_view name) {
+    const std::string lower = Lower(name);
+    if (lower == "none") return Normalisation::kNone;
+    if (lower == "dssf") return Normalisation::kDssf;
+    throw InvalidArgument(
+        fmt::format("unknown normalisation '{}'; allowed: none, dssf", std::string(name)));
+}
+
+namespace detail {
+
+void ValidateSlice(const Slice& s, const OutgoingGrid& grid, const std::string& where,
+                   bool with_bins) {
+    const std::size_t bins = with_bins ? grid.bin_count() : 0;
+    CheckBins(s.direct, bins, where + ".direct");
+    CheckBins(s.indirect, bins, where + ".indirect");
+    CheckBins(s.standard_error, bins, where + ".standard_error");
+    if (!std::isfinite(s.wavelength_nm) || s.wavelength_nm <= 0.0) {
+        throw DataError(
+            fmt::format("{}.wavelength_nm is {}; must be finite and > 0", where, s.wavelength_nm));
+    }
+    CheckEnergy(s.energy, where + ".energy");
+    CheckEnergy(s.energy_standard_error, where + ".energy_standard_error");
+    const struct {
+        const char* name;
+        double value;
+    } scalars[] = {{"seconds", s.seconds},
+                   {"relative_error_dssf", s.relative_error_dssf},
+                   {"relative_error_peak", s.relative_error_peak},
+                   {"normalisation_factor", s.normalisation_factor}};
+    for (const auto& scalar : scalars) {
+        if (!std::isfinite(scalar.value) || scalar.value < 0.0) {
+            throw DataError(fmt::format("{}.{} is {}; must be finite and >= 0", where, scalar.name,
+                                        scalar.value));
+        }
+    }
+}
+
+void ValidateTable(const BsdfTable& table, bool with_bins) {
+    const OutgoingGrid& grid = table.grid;
+    const std::vector<double>& wavelengths_nm = table.wavelengths_nm;
+    const std::vector<IncidentDirection>& incident = table.incident;
+    // The same limits as OutgoingGrid::Validate, restated so that a table read
+    // from a file gives a DataError rather than an InvalidArgument.
+    if (grid.width < 1 || grid.width > 8192 || grid.height < 1 || grid.height > 8192) {
+        throw DataError(fmt::format("grid is {} x {} bins; width and height must be in [1, 8192]",
+                                    grid.width, grid.height));
+    }
+    if (wavelengths_nm.empty()) throw DataError("the table has no wavelengths");
+    for (std::size_t w = 0; w < wavelengths_nm.size(); ++w) {
+        const double nm = wavelengths_nm[w];
+        if (!std::isfinite(nm) || nm <= 0.0) {
+            throw DataError(fmt::format("wavelengths_nm[{}] is {}; must be finite and > 0", w, nm));
+        }
+        if (w > 0 && !(nm > wavelengths_nm[w - 1])) {
+            throw DataError(fmt::format(
+                "wavelengths_nm[{}] = {} does not follow wavelengths_nm[{}] = {}; they must be "
+                "strictly increasing",
+                w, nm, w - 1, wavelengths_nm[w - 1]));
+        }
+    }
+    if (incident.empty()) throw DataError("the table has no incident directions");
+    for (std::size_t k = 0; k < incident.size(); ++k) {
+        const IncidentDirection& d = incident[k];
+        if (!std::isfinite(d.theta_deg) || d.theta_deg < 0.0 || d.theta_deg >= 90.0 ||
+            !std::isfinite(d.phi_deg)) {
+            throw DataError(fmt::format(
+                "incident[{}] is (theta {}, phi {}) deg; theta must be in [0, 90) and phi finite",
+                k, d.theta_deg, d.phi_deg));
+        }
+    }
+    const std::size_t expected_slices = incident.size() * wavelengths_nm.size();
+    if (table.slices.size() != expected_slices) {
+        throw DataError(fmt::format(
+            "the table holds {} slices; {} incident directions x {} wavelengths need {}",
+            table.slices.size(), incident.size(), wavelengths_nm.size(), expected_slices));
+    }
+    for (std::size_t k = 0; k < table.incident.size(); ++k) {
+        for (std::size_t w = 0; w < table.wavelengths_nm.size(); ++w) {
+            const Slice& s = table.At(k, w);
+            const std::string where = fmt::format("slice (incident {}, wavelength {})", k, w);
+            if (!SameIncident(s.incident, table.incident[k])) {
+                throw DataError(fmt::format(
+                    "{} has incident direction (theta {}, phi {}, from_below {}); the table "
+                    "lists (theta {}, phi {}, from_below {})",
+                    where, s.incident.theta_deg, s.incident.phi_deg, s.incident.from_below,
+                    table.incident[k].theta_deg, table.incident[k].phi_deg,
+                    table.incident[k].from_below));
+            }
+            if (s.wavelength_nm != table.wavelengths_nm[w]) {
+                throw DataError(fmt::format("{} is at {} nm; the table lists {} nm", where,
+                                            s.wavelength_nm, table.wavelengths_nm[w]));
+            }
+            ValidateSlice(s, table.grid, where, with_bins);
+        }
+    }
+}
+
+}  // namespace detail
+
+void BsdfTable::Validate() const { detail::ValidateTable(*this, true); }
+
+}  // namespace microscatter::bsdf

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The bsdfgen tool end to end: a run writes a BSDF file that info and slice
+# read back; bad input is refused with exit code 1 (invalid input) before any
+# work, naming what was wrong, and leaves an existing output untouched.
+# bsdfgen_test.sh BSDFGEN WORK_DIR
+set -euo pipefail
+tool="$1"; work="$2"
+rm -rf "$work"
+mkdir -p "$work"
+fail() { echo "bsdfgen_test: FAIL: $*" >&2; exit 1; }
+
+"$tool" run --generate flat --material mirror:0.5 --theta-i 0,45 --res 16 --samples 4096 \
+    --quiet -o "$work/flat.bsdf" --pictures "$work/pictures" >"$work/run.txt" 2>"$work/run.err" ||
+    fail "run: $(cat "$work/run.err")"
+[ -s "$work/flat.bsdf" ] || fail "no BSDF file"
+ls "$work/pictures"/flat_theta45.00_phi000.00_log2.png >/dev/null || fail "no pictures"
+"$tool" info "$work/flat.bsdf" >"$work/info.txt" || fail "info"
+grep -q "mirror" "$work/info.txt" || fail "info does not name the material"
+"$tool" info --json "$work/flat.bsdf" >"$work/info.json"
+grep -q '"reflected_direct": 0.5' "$work/info.json" || fail "flat mirror 0.5 not reflected: $(grep reflected_direct "$work/info.json")"
+"$tool" slice "$work/flat.bsdf" --theta-i 40 --log -o "$work/slice.png" 2>"$work/slice.err"
+grep -q "theta_i = 45" "$work/slice.err" || fail "slice did not pick the nearest direction: $(cat "$work/slice.err")"
+[ -s "$work/slice.png" ] || fail "no slice picture"
+
+# Bad input: exit 1, a message naming the problem, the old output untouched.
+cp "$work/flat.bsdf" "$work/keep.bsdf"
+expect_invalid() {
+    local needle="$1"; shift
+    set +e
+    "$tool" run --samples 4096 --quiet -o "$work/keep.bsdf" "$@" \
+        >/dev/null 2>"$work/bad.err"
+    local rc=$?
+    set -e
+    [ "$rc" -eq 1 ] || fail "$* gave exit code $rc, expected 1: $(cat "$work/bad.err")"
+    grep -qi -- "$needle" "$work/bad.err" || fail "$*: message lacks '$needle': $(cat "$work/bad.err")"
+    cmp -s "$work/flat.bsdf" "$work/keep.bsdf" || fail "$* touched the existing output"
+}
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n' >"$work/square.obj"
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 4 3\n' >"$work/flipped.obj"
+expect_invalid "theta 90" --generate flat --theta-i 90
+expect_invalid "--res 0" --generate flat --res 0
+expect_invalid "must be > 0" --generate flat --material dielectric:0
+expect_invalid "unknown material" --generate flat --material glass:1.5
+expect_invalid "not available yet" --generate flat --mode WM
+expect_invalid "unknown parameter 'radius'" --generate flat:radius=2
+expect_invalid "does not tile" --geometry "$work/square.obj" --boundary periodic
+expect_invalid "orientation" --geometry "$work/flipped.obj"
+echo "bsdfgen_test: ok"
