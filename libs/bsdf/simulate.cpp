@@ -364,6 +364,23 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
     material.CheckWavelengths(table.wavelengths_nm.front(), table.wavelengths_nm.back());
     const std::size_t n_lambda = table.wavelengths_nm.size();
 
+    // Geometric optics ignores diffraction, which shapes the scattering of
+    // features within some ten wavelengths (C5 §1, Fig. 1): say where the
+    // patch stands. The median of microgeom's curvature diameters over the
+    // turning edges: the 5 % quantile it uses for the smallest feature picks
+    // up sharp creases (a cap meeting its base), which turn within one edge.
+    const double feature_um = microgeom::SmallestFeatureFromCurvature(mesh, 0.5);
+    if (std::isfinite(feature_um)) {
+        const double lambda_um = table.wavelengths_nm.back() * 1e-3;
+        const double ratio = feature_um / lambda_um;
+        notes.push_back(fmt::format(
+            "features: typical curvature diameter {:.3g} um = {:.3g} wavelengths of {:.0f} nm{}",
+            feature_um,
+            ratio, table.wavelengths_nm.back(),
+            ratio < 10.0 ? "; at this scale diffraction matters and geometric optics (GS/GM) "
+                           "omits it: the wave-optics modes (WS/WM) are the model for it"
+                         : "; geometric optics is the model for it"));
+    }
     const detail::TraceScene scene = MakeTraceScene(mesh, boundary, options.crease_deg);
     const BackendChoice choice = ChooseBackend(options);
     std::unique_ptr<detail::TraceBackend> backend =

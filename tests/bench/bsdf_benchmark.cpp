@@ -9,15 +9,20 @@
 // * BM_FiveMillion: the thesis' per-slice budget of 5 M samples (target: at
 //   most 5 s here).
 // * BM_ErrorVsTime: relative RMS error of a slice (over bins, weighted by the
-//   reference) against a run with 100× the largest sample count, for growing
-//   sample counts: error against time.
+//   reference: dominated by the peak bins) and the bin-wise relative RMS error
+//   over the bins that hold 99 % of the reference's energy (every such bin
+//   counts alike: the diffuse part), against a run with 100× the largest
+//   sample count, for growing sample counts: error against time.
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
 #include <tbb/parallel_for.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <memory>
 
@@ -50,9 +55,6 @@ const mg::Mesh& BenchMesh(int which) {
     return *slot;
 }
 
-const char* MeshName(int which) {
-    return which == 1 ? "overhang" : which == 0 ? "hemispheres" : "hemispheres-coarse";
-}
 
 bs::Material BenchMaterial(int which) {
     return which == 0 ? bs::Material::Mirror(1.0) : bs::Material::Parse("dielectric:1.5");
@@ -96,8 +98,8 @@ void BM_RawIntersect(benchmark::State& state) {
                 RTCIntersectContext context;
                 rtcInitIntersectContext(&context);
                 RTCRayHit rh{};
-                rh.ray.org_x = float(mesh.tiling.tile.min_x + (ix + 0.5) / grid * w);
-                rh.ray.org_y = float(mesh.tiling.tile.min_y + (iy + 0.5) / grid * h);
+                rh.ray.org_x = float(mesh.tiling.tile.min_x + (double(ix) + 0.5) / grid * w);
+                rh.ray.org_y = float(mesh.tiling.tile.min_y + (double(iy) + 0.5) / grid * h);
                 rh.ray.org_z = top;
                 rh.ray.dir_x = dir[0];
                 rh.ray.dir_y = dir[1];
@@ -187,7 +189,19 @@ void BM_ErrorVsTime(benchmark::State& state) {
     o.grid = bs::OutgoingGrid{64, 64};
     o.samples = std::uint64_t(state.range(0));
     o.backend = state.range(1) == 1 ? bs::BackendKind::kOpenCl : bs::BackendKind::kEmbree;
-    double error = 0, seconds = 0;
+    // The bins that hold 99 % of the reference's energy, largest first.
+    std::vector<std::size_t> order(ref.direct.size());
+    for (std::size_t b = 0; b < order.size(); ++b) order[b] = b;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t x, std::size_t y) { return ref.Value(x) > ref.Value(y); });
+    double total = 0;
+    for (std::size_t b : order) total += ref.Value(b);
+    std::vector<std::size_t> bright;
+    for (double acc = 0; acc < 0.99 * total && bright.size() < order.size();) {
+        acc += ref.Value(order[bright.size()]);
+        bright.push_back(order[bright.size()]);
+    }
+    double error = 0, binwise = 0, seconds = 0;
     int runs = 0;
     try {
         bs::Simulate(BenchMesh(2), BenchMaterial(1), o);  // warm-up
@@ -202,6 +216,9 @@ void BM_ErrorVsTime(benchmark::State& state) {
                     den += std::pow(ref.Value(b), 2);
                 }
                 error += std::sqrt(num / den);
+                double sum2 = 0;
+                for (std::size_t b : bright) sum2 += std::pow(s.Value(b) / ref.Value(b) - 1, 2);
+                binwise += std::sqrt(sum2 / double(bright.size()));
                 seconds += s.seconds;
                 ++runs;
             }
@@ -212,6 +229,8 @@ void BM_ErrorVsTime(benchmark::State& state) {
     }
     state.counters["samples"] = double(o.samples);
     state.counters["relative_rms_error"] = error / runs;
+    state.counters["binwise_rms_error"] = binwise / runs;
+    state.counters["bright_bins"] = double(bright.size());
     state.counters["seconds"] = seconds / runs;
 }
 BENCHMARK(BM_ErrorVsTime)

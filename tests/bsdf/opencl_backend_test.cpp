@@ -26,6 +26,7 @@
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/mesh.h"
 #include "microscatter/microgeom/procedural.h"
+#include "microscatter/bsdf/simulate.h"
 
 // The host reference: path.h's tracer over the flat BVH, on the host.
 #define MS_SCENE_PARAMS \
@@ -568,4 +569,71 @@ TEST(OpenClBackend, RejectsInconsistentInput) {
 }
 
 }  // namespace
+}  // namespace microscatter::bsdf::detail
+
+// The whole generator on both backends (smooth shading normals included):
+// per-bin values agree within their standard errors (χ² over the bins with
+// signal, with independent seeds so the comparison is statistical and not an
+// identity), and the energy terms within 4σ. HEMISPHERES with a mirror, and a
+// dielectric ridged patch (C3 ridges), as the issue asks.
+namespace microscatter::bsdf::detail {
+namespace {
+
+void ExpectBackendsAgree(const microgeom::Mesh& mesh, const bsdf::Material& material) {
+    bsdf::SimulationOptions o;
+    o.incident = {bsdf::IncidentDirection{35.0, 20.0}};
+    o.grid = bsdf::OutgoingGrid{24, 24};
+    o.samples = 1 << 18;
+    o.backend = bsdf::BackendKind::kEmbree;
+    o.seed = 3;
+    const bsdf::BsdfTable a = bsdf::Simulate(mesh, material, o);
+    o.backend = bsdf::BackendKind::kOpenCl;
+    o.seed = 4;
+    const bsdf::BsdfTable b = bsdf::Simulate(mesh, material, o);
+    const bsdf::Slice& sa = a.slices[0];
+    const bsdf::Slice& sb = b.slices[0];
+    double chi2 = 0.0;
+    int dof = 0;
+    for (std::size_t bin = 0; bin < a.grid.bin_count(); ++bin) {
+        const double var = double(sa.standard_error[bin]) * sa.standard_error[bin] +
+                           double(sb.standard_error[bin]) * sb.standard_error[bin];
+        // Bins with a few paths only are not Gaussian; keep those with ≥ 25.
+        const double per_path = double(a.grid.bins_per_hemisphere()) / 4.0 / double(sa.samples);
+        if (var <= 0.0 || std::min(sa.Value(bin), sb.Value(bin)) < 25 * per_path) continue;
+        chi2 += std::pow(sa.Value(bin) - sb.Value(bin), 2) / var;
+        ++dof;
+    }
+    // Faceted ridges send their light into a few bins only.
+    ASSERT_GE(dof, 8) << mesh.source;
+    // One-sided: the per-bin errors are the iid estimate, which overstates the
+    // spread of stratified passes (chi2 well below dof when both agree);
+    // backends that disagree push chi2 far above dof.
+    EXPECT_LT(chi2, dof + 5.0 * std::sqrt(2.0 * dof)) << mesh.source << ": chi2 " << chi2;
+    auto close = [&](double x, double y, double ex, double ey, const char* what) {
+        EXPECT_NEAR(x, y, 4.0 * std::hypot(ex, ey) + 1e-12) << mesh.source << " " << what;
+    };
+    close(sa.energy.reflected(), sb.energy.reflected(), sa.energy_standard_error.reflected_direct +
+              sa.energy_standard_error.reflected_indirect,
+          sb.energy_standard_error.reflected_direct + sb.energy_standard_error.reflected_indirect,
+          "reflected");
+    close(sa.energy.transmitted(), sb.energy.transmitted(),
+          sa.energy_standard_error.transmitted_direct + sa.energy_standard_error.transmitted_indirect,
+          sb.energy_standard_error.transmitted_direct + sb.energy_standard_error.transmitted_indirect,
+          "transmitted");
+}
+
+}  // namespace
+
+TEST(OpenClBackend, AgreesWithEmbreeThroughTheWholeGenerator) {
+    SKIP_WITHOUT_OPENCL();
+    ExpectBackendsAgree(microgeom::Generate(microgeom::DefaultProceduralParams(
+                            microgeom::ProceduralKind::kHemispheres)),
+                        bsdf::Material::Mirror(1.0));
+    microgeom::RidgedParams ridges;
+    ridges.ridge_angle_deg = 30.0;
+    ridges.pitch_um = 10.0;
+    ridges.size = microgeom::PatchSize{40.0, 40.0};
+    ExpectBackendsAgree(microgeom::GenerateRidged(ridges), bsdf::Material::Parse("dielectric:1.5"));
+}
+
 }  // namespace microscatter::bsdf::detail
