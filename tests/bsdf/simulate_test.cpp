@@ -135,6 +135,12 @@ TEST(Simulate, NinetyDegreeVGrooveRetroreflectsAfterExactlyTwoBounces) {
     EXPECT_NEAR(s.energy.absorbed, 0.51, corner);
     const std::size_t retro = t.grid.Bin(bs::Direction{0, 0, 1});
     EXPECT_NEAR(BinEnergy(t, s, retro), 0.49, 0.49 * corner);
+    // With one interaction allowed, every path is lost to the depth limit
+    // (carrying the 0.7 its first reflection left).
+    o.max_depth = 1;
+    const auto one = bs::Simulate(VGroove(45.0), bs::Material::Mirror(0.7), o);
+    EXPECT_NEAR(one.slices[0].energy.lost_depth, 0.7, 0.7 * corner);
+    EXPECT_LT(one.slices[0].energy.reflected(), corner);
 }
 
 TEST(Simulate, VGrooveMirrorIsReciprocal) {
@@ -310,6 +316,13 @@ TEST(Simulate, OpenBoundaryCountsPathsLeavingThroughTheSides) {
     EXPECT_EQ(e.transmitted(), 0.0);
     EXPECT_NEAR(e.lost_sideways, 0.125, 4 * Sigma(0.125, open.slices[0].samples));
     EXPECT_NEAR(open.slices[0].energy.total(), 1.0, 1e-9);
+    // Light at 80° across the grooves: nothing passes a mirror sheet; what
+    // goes around its edge leaves through a side (lost).
+    auto grazing = o;
+    grazing.incident = {{80.0, 90.0}};
+    const auto g = bs::Simulate(mesh, bs::Material::Mirror(1.0), grazing).slices[0].energy;
+    EXPECT_EQ(g.transmitted(), 0.0);
+    EXPECT_NEAR(g.total(), 1.0, 1e-9);
     o.boundary = bs::Boundary::kPeriodic;
     const auto periodic = bs::Simulate(mesh, bs::Material::Mirror(1.0), o);
     EXPECT_EQ(periodic.slices[0].energy.lost_sideways, 0.0);

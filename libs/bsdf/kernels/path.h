@@ -247,17 +247,9 @@ MS_INLINE void MsTracePath(MS_SCENE_PARAMS, MS_GLOBAL const float* face_normals,
                     out->bin = MS_MISSED;
                     return;
                 }
-                /* Open patch: a path leaving on the far side of the sheet
-                 * (away from the light) outside the footprint went around the
-                 * patch's edge, not through it. */
-                if (!p->periodic && ((dir.z > 0.0f) != (p->wi[2] > 0.0f))) {
-                    MsVec3 e = MsMadd(org, dir, t_exit > 0.0f ? t_exit : 0.0f);
-                    if (e.x < p->footprint[0] || e.x > p->footprint[2] || e.y < p->footprint[1] ||
-                        e.y > p->footprint[3]) {
-                        out->bin = MS_LOST_SIDE;
-                        return;
-                    }
-                }
+                /* On an open patch the box's sides are the footprint's (up to
+                 * a margin), so a path going around the patch's edge leaves
+                 * through a side first: lost below. */
                 out->bin = MsOutgoingBin(dir, p->res_w, p->res_h);
                 return;
             }
