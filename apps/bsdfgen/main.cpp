@@ -139,16 +139,10 @@ void PrintSliceTable(const bs::BsdfTable& table) {
 }
 
 nlohmann::json EnergyJson(const bs::EnergyTerms& e) {
-    return {{"reflected_direct", e.reflected_direct},
-            {"reflected_indirect", e.reflected_indirect},
-            {"transmitted_direct", e.transmitted_direct},
-            {"transmitted_indirect", e.transmitted_indirect},
-            {"absorbed", e.absorbed},
-            {"lost_sideways", e.lost_sideways},
-            {"lost_depth", e.lost_depth},
-            {"missed", e.missed},
-            {"not_traced", e.not_traced},
-            {"dssf", e.dssf()}};
+    nlohmann::json out = nlohmann::json::object();
+    for (const bs::EnergyTermField& term : bs::kEnergyTermFields) out[term.name] = e.*term.member;
+    out["dssf"] = e.dssf();
+    return out;
 }
 
 nlohmann::json TableJson(const bs::BsdfTable& table) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "kernels/path_host.h"
+#include "microscatter/bsdf/directions.h"
 #include "microscatter/microgeom/mesh.h"
 
 namespace microscatter::bsdf::detail {
@@ -35,6 +36,13 @@ struct TraceScene {
     float eps = 0.0f;  // hit offset, µm
     bool periodic = false;
 };
+
+// The scene of a mesh: normals (crease_deg > 0: with shading normals, see
+// shading_normals.h), the footprint (the mesh's tile, else its lateral
+// bounds), and the exit box (the tile laterally when periodic, else the bounds
+// with a margin of 1e-4 of the patch; the z range with that margin), and the
+// hit offset (2e-5 of the patch).
+TraceScene MakeTraceScene(const microgeom::Mesh& mesh, Boundary boundary, double crease_deg);
 
 class TraceBackend {
   public:

@@ -54,15 +54,9 @@ std::string PartName(std::size_t incident_index, std::size_t wavelength_index) {
 // JSON out
 
 json EnergyToJson(const EnergyTerms& e) {
-    return json{{"reflected_direct", e.reflected_direct},
-                {"reflected_indirect", e.reflected_indirect},
-                {"transmitted_direct", e.transmitted_direct},
-                {"transmitted_indirect", e.transmitted_indirect},
-                {"absorbed", e.absorbed},
-                {"lost_sideways", e.lost_sideways},
-                {"lost_depth", e.lost_depth},
-                {"missed", e.missed},
-                {"not_traced", e.not_traced}};
+    json out = json::object();
+    for (const EnergyTermField& term : kEnergyTermFields) out[term.name] = e.*term.member;
+    return out;
 }
 
 json IncidentToJson(const IncidentDirection& d) {
@@ -195,15 +189,9 @@ class JsonReader {
 
 EnergyTerms EnergyFromJson(const JsonReader& r, const json& object, const std::string& parent) {
     EnergyTerms e;
-    e.reflected_direct = r.Get<double>(object, parent, "reflected_direct");
-    e.reflected_indirect = r.Get<double>(object, parent, "reflected_indirect");
-    e.transmitted_direct = r.Get<double>(object, parent, "transmitted_direct");
-    e.transmitted_indirect = r.Get<double>(object, parent, "transmitted_indirect");
-    e.absorbed = r.Get<double>(object, parent, "absorbed");
-    e.lost_sideways = r.Get<double>(object, parent, "lost_sideways");
-    e.lost_depth = r.Get<double>(object, parent, "lost_depth");
-    e.missed = r.Get<double>(object, parent, "missed");
-    e.not_traced = r.Get<double>(object, parent, "not_traced");
+    for (const EnergyTermField& term : kEnergyTermFields) {
+        e.*term.member = r.Get<double>(object, parent, term.name);
+    }
     return e;
 }
 

@@ -176,12 +176,15 @@ int PassGrid(std::uint64_t samples) {
     return std::clamp(side / MS_TILE * MS_TILE, MS_TILE, kMaxGrid);
 }
 
-detail::TraceScene MakeTraceScene(const microgeom::Mesh& mesh, Boundary boundary,
-                                  double crease_deg) {
-    detail::TraceScene scene;
+}  // namespace
+
+namespace detail {
+
+TraceScene MakeTraceScene(const microgeom::Mesh& mesh, Boundary boundary, double crease_deg) {
+    TraceScene scene;
     scene.mesh = &mesh;
     scene.smooth = crease_deg > 0.0;
-    std::vector<float> normals = detail::TriangleNormals(mesh, crease_deg);
+    std::vector<float> normals = TriangleNormals(mesh, crease_deg);
     if (scene.smooth) {
         scene.face_normals = std::move(normals);
     } else {
@@ -221,7 +224,7 @@ detail::TraceScene MakeTraceScene(const microgeom::Mesh& mesh, Boundary boundary
     return scene;
 }
 
-}  // namespace
+}  // namespace detail
 
 std::string_view BackendName(BackendKind kind) {
     switch (kind) {
@@ -381,7 +384,7 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                            "omits it: the wave-optics modes (WS/WM) are the model for it"
                          : "; geometric optics is the model for it"));
     }
-    const detail::TraceScene scene = MakeTraceScene(mesh, boundary, options.crease_deg);
+    const detail::TraceScene scene = detail::MakeTraceScene(mesh, boundary, options.crease_deg);
     const BackendChoice choice = ChooseBackend(options);
     std::unique_ptr<detail::TraceBackend> backend =
         choice.kind == BackendKind::kOpenCl

@@ -26,22 +26,11 @@ std::string Lower(std::string_view text) {
 // and non-negative (their sum is checked by the generator's tests, not here:
 // a table read from a file keeps whatever it held).
 void CheckEnergy(const EnergyTerms& e, const std::string& where) {
-    const struct {
-        const char* name;
-        double value;
-    } terms[] = {{"reflected_direct", e.reflected_direct},
-                 {"reflected_indirect", e.reflected_indirect},
-                 {"transmitted_direct", e.transmitted_direct},
-                 {"transmitted_indirect", e.transmitted_indirect},
-                 {"absorbed", e.absorbed},
-                 {"lost_sideways", e.lost_sideways},
-                 {"lost_depth", e.lost_depth},
-                 {"missed", e.missed},
-                 {"not_traced", e.not_traced}};
-    for (const auto& term : terms) {
-        if (!std::isfinite(term.value) || term.value < 0.0) {
+    for (const EnergyTermField& term : kEnergyTermFields) {
+        const double value = e.*term.member;
+        if (!std::isfinite(value) || value < 0.0) {
             throw DataError(
-                fmt::format("{}.{} is {}; must be finite and >= 0", where, term.name, term.value));
+                fmt::format("{}.{} is {}; must be finite and >= 0", where, term.name, value));
         }
     }
 }

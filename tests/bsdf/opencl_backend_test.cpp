@@ -63,48 +63,10 @@ bool HaveOpenClDevice() {
         }                                                                        \
     } while (false)
 
-// The scene as simulate.cpp makes it: unit face normals, the tile as
-// footprint, a slab around the mesh with a small margin.
+// The scene as simulate.cpp makes it, with flat facets (face normals only).
 TraceScene MakeScene(const mg::Mesh& mesh, bool periodic) {
-    TraceScene scene;
-    scene.mesh = &mesh;
-    scene.face_normals.resize(3 * mesh.triangles.size());
-    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-        const mg::Vec3f& a = mesh.positions[mesh.triangles[t][0]];
-        const mg::Vec3f& b = mesh.positions[mesh.triangles[t][1]];
-        const mg::Vec3f& c = mesh.positions[mesh.triangles[t][2]];
-        const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
-        const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
-        double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-        const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-        scene.face_normals[3 * t] = static_cast<float>(nx / len);
-        scene.face_normals[3 * t + 1] = static_cast<float>(ny / len);
-        scene.face_normals[3 * t + 2] = static_cast<float>(nz / len);
-    }
-    const mg::Box3 b = mg::Bounds(mesh);
-    const mg::Box2 tile = mesh.tiling.tile;
-    const double extent = std::max({tile.width(), tile.height(), double(b.max.z - b.min.z)});
-    const double margin = 1e-4 * extent;
-    scene.eps = static_cast<float>(2e-5 * extent);
-    scene.periodic = periodic && mesh.tiling.periodic;
-    scene.footprint[0] = static_cast<float>(tile.min_x);
-    scene.footprint[1] = static_cast<float>(tile.min_y);
-    scene.footprint[2] = static_cast<float>(tile.max_x);
-    scene.footprint[3] = static_cast<float>(tile.max_y);
-    if (scene.periodic) {
-        scene.box_min[0] = scene.footprint[0];
-        scene.box_min[1] = scene.footprint[1];
-        scene.box_max[0] = scene.footprint[2];
-        scene.box_max[1] = scene.footprint[3];
-    } else {
-        scene.box_min[0] = static_cast<float>(std::min<double>(b.min.x, tile.min_x) - margin);
-        scene.box_min[1] = static_cast<float>(std::min<double>(b.min.y, tile.min_y) - margin);
-        scene.box_max[0] = static_cast<float>(std::max<double>(b.max.x, tile.max_x) + margin);
-        scene.box_max[1] = static_cast<float>(std::max<double>(b.max.y, tile.max_y) + margin);
-    }
-    scene.box_min[2] = static_cast<float>(b.min.z - margin);
-    scene.box_max[2] = static_cast<float>(b.max.z + margin);
-    return scene;
+    return MakeTraceScene(mesh, periodic && mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen,
+                          0.0);
 }
 
 MsSliceParams MakeParams(const TraceScene& scene, double theta_deg, double phi_deg, int material,

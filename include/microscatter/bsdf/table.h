@@ -39,6 +39,24 @@ struct EnergyTerms {
     double total() const { return dssf() + absorbed + lost() + not_traced; }
 };
 
+// The terms by name (as files and tools spell them), in their order above:
+// for code that lists, writes or checks every term.
+struct EnergyTermField {
+    const char* name;
+    double EnergyTerms::*member;
+};
+inline constexpr EnergyTermField kEnergyTermFields[] = {
+    {"reflected_direct", &EnergyTerms::reflected_direct},
+    {"reflected_indirect", &EnergyTerms::reflected_indirect},
+    {"transmitted_direct", &EnergyTerms::transmitted_direct},
+    {"transmitted_indirect", &EnergyTerms::transmitted_indirect},
+    {"absorbed", &EnergyTerms::absorbed},
+    {"lost_sideways", &EnergyTerms::lost_sideways},
+    {"lost_depth", &EnergyTerms::lost_depth},
+    {"missed", &EnergyTerms::missed},
+    {"not_traced", &EnergyTerms::not_traced},
+};
+
 // How a slice's values are scaled when read (the raw values are always stored).
 enum class Normalisation {
     kNone,  // raw: fractions of the incident flux per projected solid angle
