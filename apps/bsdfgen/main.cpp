@@ -185,14 +185,23 @@ nlohmann::json TableJson(const bs::BsdfTable& table) {
 // Incident directions from the θ and φ lists (their product) or a grid.
 std::vector<bs::IncidentDirection> Incident(const std::string& theta_list,
                                             const std::string& phi_list,
-                                            const std::string& grid, const std::string& side) {
+                                            const std::string& grid, const std::string& basis,
+                                            const std::string& side) {
     std::vector<bool> sides;
     if (side == "above") sides = {false};
     else if (side == "below") sides = {true};
     else if (side == "both") sides = {false, true};
     else throw ms::InvalidArgument(fmt::format("--side '{}': allowed above, below, both", side));
     std::vector<bs::IncidentDirection> out;
+    if (!grid.empty() && !basis.empty()) {
+        throw ms::InvalidArgument("give either --incident-grid or --incident-basis, not both");
+    }
     for (bool below : sides) {
+        if (!basis.empty()) {
+            auto b = bs::KlemsBasis(basis, below);
+            out.insert(out.end(), b.begin(), b.end());
+            continue;
+        }
         if (!grid.empty()) {
             const std::size_t x = grid.find_first_of("xX");
             if (x == std::string::npos) {
@@ -236,7 +245,7 @@ void WritePictures(const bs::BsdfTable& table, const std::string& dir, const std
 
 struct RunArgs {
     std::string geometry, generate = {}, material = "dielectric:1.5";
-    std::string theta_i = "0", phi_i = "0", incident_grid, side = "above";
+    std::string theta_i = "0", phi_i = "0", incident_grid, incident_basis, side = "above";
     std::string res = "128", mode = "GM", boundary, backend = "auto", device, normalise = "none";
     std::string wavelengths;
     int bands = 0;
@@ -263,6 +272,9 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
         ->capture_default_str();
     cmd->add_option("--incident-grid", a.incident_grid,
                     "NTHETAxNPHI grid of incident bins instead of the lists (the thesis: 75x300)");
+    cmd->add_option("--incident-basis", a.incident_basis,
+                    "the patch centres of an angle basis instead: klems-full (145), klems-half "
+                    "(77), klems-quarter (41)");
     cmd->add_option("--side", a.side, "light from above, below (inside the material) or both")
         ->capture_default_str();
     cmd->add_option("--res", a.res, "outgoing bins per hemisphere: N or WxH (C5 Eq 11)")
@@ -305,7 +317,7 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
 bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_line) {
     bs::SimulationOptions o;
     o.mode = bs::ParseMode(a.mode);
-    o.incident = Incident(a.theta_i, a.phi_i, a.incident_grid, a.side);
+    o.incident = Incident(a.theta_i, a.phi_i, a.incident_grid, a.incident_basis, a.side);
     const std::size_t x = a.res.find_first_of("xX");
     const double w = ParseNumber(a.res.substr(0, x), "--res");
     const double h = x == std::string::npos ? w : ParseNumber(a.res.substr(x + 1), "--res");

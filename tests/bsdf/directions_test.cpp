@@ -64,3 +64,17 @@ TEST(Directions, GridsAndLists) {
     EXPECT_THROW(bs::ParseMode("GX"), microscatter::InvalidArgument);
     EXPECT_EQ(bs::ParseBoundary("open"), bs::Boundary::kOpen);
 }
+
+TEST(Directions, KlemsBasesHaveTheirPatchCounts) {
+    EXPECT_EQ(bs::KlemsBasis("klems-full").size(), 145u);
+    EXPECT_EQ(bs::KlemsBasis("klems-half").size(), 77u);
+    EXPECT_EQ(bs::KlemsBasis("klems-quarter").size(), 41u);
+    const auto full = bs::KlemsBasis("klems-full", true);
+    EXPECT_DOUBLE_EQ(full[0].theta_deg, 0.0);
+    EXPECT_DOUBLE_EQ(full[1].theta_deg, 10.0);  // band 5-15
+    EXPECT_DOUBLE_EQ(full[2].phi_deg, 45.0);    // 8 divisions
+    EXPECT_DOUBLE_EQ(full.back().theta_deg, 82.5);
+    EXPECT_DOUBLE_EQ(full.back().phi_deg, 330.0);
+    EXPECT_TRUE(full.back().from_below);
+    EXPECT_THROW(bs::KlemsBasis("tensor-tree"), microscatter::InvalidArgument);
+}

@@ -72,6 +72,14 @@ struct OutgoingGrid {
 // φ bins uniform over [0, 360).
 std::vector<IncidentDirection> IncidentGrid(int n_theta, int n_phi, bool from_below = false);
 
+// The patch centres of a Klems angle basis (Radiance's bsdf_m.c, as WINDOW
+// and Radiance exchange BSDFs): "klems-full" (145 patches: θ bands with
+// boundaries 0, 5, 15, ..., 75, 90° and 1, 8, 16, 20, 24, 24, 24, 16, 12 φ
+// divisions), "klems-half" (77) or "klems-quarter" (41). A band's centre is
+// its mid-θ (0 for the polar patch); φ bin j is centred at 360·j/nφ.
+// InvalidArgument listing the names for any other.
+std::vector<IncidentDirection> KlemsBasis(std::string_view name, bool from_below = false);
+
 // "0,30,60" → {0, 30, 60}; InvalidArgument naming the field for anything else.
 std::vector<double> ParseAngleList(std::string_view text, std::string_view field);
 
