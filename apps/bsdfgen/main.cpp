@@ -120,21 +120,23 @@ mg::Mesh GenerateFromSpec(const std::string& spec) {
     return mg::Generate(params);
 }
 
-std::string Percent(double v) { return fmt::format("{:.4f}", v); }
+std::string Fraction(double v) { return fmt::format("{:.4f}", v); }
 
 void PrintSliceTable(const bs::BsdfTable& table) {
-    std::cout << fmt::format("{:>7} {:>7} {:>5} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>8} {:>7}\n",
-                             "theta_i", "phi_i", "side", "lambda", "reflected", "transm.",
-                             "absorbed", "lost", "rel.err", "samples", "Mrays", "seconds");
+    std::cout << fmt::format(
+        "{:>7} {:>7} {:>5} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>8} {:>7}\n", "theta_i",
+        "phi_i", "side", "lambda", "reflected", "transm.", "absorbed", "lost", "rel.err", "samples",
+        "Mrays", "seconds");
     for (const bs::Slice& s : table.slices) {
         const auto& e = s.energy;
         std::cout << fmt::format(
             "{:>7.2f} {:>7.2f} {:>5} {:>7.1f} {:>9} {:>9} {:>9} {:>9} {:>9.2e} {:>10} {:>8.2f} "
             "{:>7.2f}\n",
             s.incident.theta_deg, s.incident.phi_deg, s.incident.from_below ? "below" : "above",
-            s.wavelength_nm, Percent(e.reflected()), Percent(e.transmitted()), Percent(e.absorbed),
-            Percent(e.lost() + e.not_traced), std::max(s.relative_error_dssf, s.relative_error_peak),
-            s.samples, double(s.rays) / 1e6, s.seconds);
+            s.wavelength_nm, Fraction(e.reflected()), Fraction(e.transmitted()),
+            Fraction(e.absorbed), Fraction(e.lost() + e.not_traced),
+            std::max(s.relative_error_dssf, s.relative_error_peak), s.samples, double(s.rays) / 1e6,
+            s.seconds);
     }
 }
 
@@ -184,14 +186,17 @@ nlohmann::json TableJson(const bs::BsdfTable& table) {
 
 // Incident directions from the θ and φ lists (their product) or a grid.
 std::vector<bs::IncidentDirection> Incident(const std::string& theta_list,
-                                            const std::string& phi_list,
-                                            const std::string& grid, const std::string& basis,
-                                            const std::string& side) {
+                                            const std::string& phi_list, const std::string& grid,
+                                            const std::string& basis, const std::string& side) {
     std::vector<bool> sides;
-    if (side == "above") sides = {false};
-    else if (side == "below") sides = {true};
-    else if (side == "both") sides = {false, true};
-    else throw ms::InvalidArgument(fmt::format("--side '{}': allowed above, below, both", side));
+    if (side == "above")
+        sides = {false};
+    else if (side == "below")
+        sides = {true};
+    else if (side == "both")
+        sides = {false, true};
+    else
+        throw ms::InvalidArgument(fmt::format("--side '{}': allowed above, below, both", side));
     std::vector<bs::IncidentDirection> out;
     if (!grid.empty() && !basis.empty()) {
         throw ms::InvalidArgument("give either --incident-grid or --incident-basis, not both");
@@ -236,8 +241,8 @@ void WritePictures(const bs::BsdfTable& table, const std::string& dir, const std
             bs::SlicePictureOptions opt;
             opt.scale = log ? bs::SlicePictureOptions::Scale::kLog2
                             : bs::SlicePictureOptions::Scale::kLinearRgb;
-            const std::string path = fmt::format("{}/{}_{}_{}.png", dir, stem,
-                                                 SliceStem(table.incident[i]), log ? "log2" : "rgb");
+            const std::string path = fmt::format(
+                "{}/{}_{}_{}.png", dir, stem, SliceStem(table.incident[i]), log ? "log2" : "rgb");
             ms::image::WriteImage(path, bs::RenderSlicePicture(table, i, opt));
         }
     }
@@ -322,7 +327,8 @@ bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_l
     const double w = ParseNumber(a.res.substr(0, x), "--res");
     const double h = x == std::string::npos ? w : ParseNumber(a.res.substr(x + 1), "--res");
     if (w < 1 || h < 1 || w != std::floor(w) || h != std::floor(h) || w > 8192 || h > 8192) {
-        throw ms::InvalidArgument(fmt::format("--res {}: bins per side must be whole, 1..8192", a.res));
+        throw ms::InvalidArgument(
+            fmt::format("--res {}: bins per side must be whole, 1..8192", a.res));
     }
     o.grid = bs::OutgoingGrid{static_cast<int>(w), static_cast<int>(h)};
     if (!(a.samples >= 1.0) || a.samples > 1e13 || !std::isfinite(a.samples)) {
@@ -342,11 +348,14 @@ bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_l
     if (!a.wavelengths.empty() && a.bands > 0) {
         throw ms::InvalidArgument("give either --wavelengths or --bands, not both");
     }
-    if (!a.wavelengths.empty()) o.wavelengths_nm = bs::ParseAngleList(a.wavelengths, "--wavelengths");
+    if (!a.wavelengths.empty())
+        o.wavelengths_nm = bs::ParseAngleList(a.wavelengths, "--wavelengths");
     if (a.bands < 0 || a.bands > 1000) {
         throw ms::InvalidArgument(fmt::format("--bands {}: allowed 1..1000", a.bands));
     }
-    if (a.bands > 0) o.wavelengths_nm = ms::spectral::SpectralSampling::Uniform(std::size_t(a.bands)).wavelengths_nm();
+    if (a.bands > 0)
+        o.wavelengths_nm =
+            ms::spectral::SpectralSampling::Uniform(std::size_t(a.bands)).wavelengths_nm();
     o.command_line = command_line;
     bs::ValidateOptions(o);
     return o;
@@ -360,21 +369,22 @@ bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
     if (!a.output.empty()) ms::CheckOutputPath(a.output);
     const bs::Material material = bs::Material::Parse(a.material);
     const bs::SimulationOptions base = MakeOptions(a, command_line);
-    const mg::Mesh mesh = a.geometry.empty() ? GenerateFromSpec(a.generate) : mg::ReadMesh(a.geometry);
-    bs::ValidateGeometry(mesh, base);
+    const mg::Mesh mesh =
+        a.geometry.empty() ? GenerateFromSpec(a.generate) : mg::ReadMesh(a.geometry);
+    // Simulate validates the mesh before any work (ValidateGeometry).
     bs::SimulationOptions options = base;
-    std::cerr << fmt::format("bsdfgen: {} ({} triangles, {:.3g} x {:.3g} um), {}, mode {}, {} "
-                             "slice direction{}, {} samples each at most\n",
-                             mesh.source, mesh.triangle_count(), mesh.tiling.tile.width(),
-                             mesh.tiling.tile.height(), material.Describe(), a.mode,
-                             options.incident.size(), options.incident.size() == 1 ? "" : "s",
-                             options.samples);
+    std::cerr << fmt::format(
+        "bsdfgen: {} ({} triangles, {:.3g} x {:.3g} um), {}, mode {}, {} "
+        "slice direction{}, {} samples each at most\n",
+        mesh.source, mesh.triangle_count(), mesh.tiling.tile.width(), mesh.tiling.tile.height(),
+        material.Describe(), a.mode, options.incident.size(),
+        options.incident.size() == 1 ? "" : "s", options.samples);
     std::unique_ptr<ms::cli::ProgressBar> bar;
     if (!a.quiet) {
         bar = std::make_unique<ms::cli::ProgressBar>("bsdfgen", 1.0);
         options.progress = [&bar](const bs::Progress& p) {
-            const double done = (double(p.slice) + double(p.samples) / double(p.samples_max)) /
-                                double(p.slices);
+            const double done =
+                (double(p.slice) + double(p.samples) / double(p.samples_max)) / double(p.slices);
             bar->Update(std::min(done, 1.0),
                         fmt::format("slice {}/{}, {:.2e} samples, rel. err {:.1e}", p.slice + 1,
                                     p.slices, double(p.samples), p.relative_error));
@@ -382,7 +392,7 @@ bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
     }
     bs::BsdfTable table = bs::Simulate(mesh, material, options);
     if (bar) bar->Finish();
-    for (std::stringstream ss(table.metadata.notes); ;) {
+    for (std::stringstream ss(table.metadata.notes);;) {
         std::string line;
         if (!std::getline(ss, line)) break;
         std::cerr << "bsdfgen: " << line << "\n";
@@ -436,7 +446,8 @@ int main(int argc, char** argv) {
     for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
 
     RunArgs run_args;
-    auto* run = app.add_subcommand("run", "Compute a BSDF: every incident direction and wavelength");
+    auto* run =
+        app.add_subcommand("run", "Compute a BSDF: every incident direction and wavelength");
     AddRunOptions(run, run_args);
     run->get_option("--output")->required();
 
@@ -446,13 +457,16 @@ int main(int argc, char** argv) {
     double slice_exposure = 0.0;
     auto* slice = app.add_subcommand("slice", "Picture of one slice (nearest incident direction)");
     slice->add_option("file", slice_path, "BSDF file")->required();
-    slice->add_option("--theta-i", slice_theta, "incident polar angle (deg)")->capture_default_str();
+    slice->add_option("--theta-i", slice_theta, "incident polar angle (deg)")
+        ->capture_default_str();
     slice->add_option("--phi-i", slice_phi, "incident azimuth (deg)")->capture_default_str();
     slice->add_flag("--below", slice_below, "the slice for light from below");
     slice->add_flag("--log", slice_log, "log2 false colour over 2^-10..2^10 (C5 Fig. 5)");
     slice->add_option("--term", slice_term, "total, direct (one interaction) or indirect")
         ->capture_default_str();
-    slice->add_option("--exposure", slice_exposure, "linear scale: f·exposure = 1 is white (0: auto)")
+    slice
+        ->add_option("--exposure", slice_exposure,
+                     "linear scale: f·exposure = 1 is white (0: auto)")
         ->capture_default_str();
     slice->add_flag("--raw", slice_raw, "ignore the file's normalisation");
     slice->add_option("-o,--output", slice_out, "picture to write (.png)")->required();
@@ -494,17 +508,19 @@ int main(int argc, char** argv) {
                                   : bs::SlicePictureOptions::Scale::kLinearRgb;
             opt.exposure = slice_exposure;
             opt.apply_normalisation = !slice_raw;
-            if (slice_term == "direct") opt.term = bs::SlicePictureOptions::Term::kDirect;
-            else if (slice_term == "indirect") opt.term = bs::SlicePictureOptions::Term::kIndirect;
+            if (slice_term == "direct")
+                opt.term = bs::SlicePictureOptions::Term::kDirect;
+            else if (slice_term == "indirect")
+                opt.term = bs::SlicePictureOptions::Term::kIndirect;
             else if (slice_term != "total") {
-                throw ms::InvalidArgument(fmt::format(
-                    "--term '{}': allowed total, direct, indirect", slice_term));
+                throw ms::InvalidArgument(
+                    fmt::format("--term '{}': allowed total, direct, indirect", slice_term));
             }
             ms::image::WriteImage(slice_out, bs::RenderSlicePicture(table, 0, opt));
             const auto& d = table.incident[0];
-            std::cerr << fmt::format("bsdfgen: wrote {} (slice theta_i = {} deg, phi_i = {} deg{})\n",
-                                     slice_out, d.theta_deg, d.phi_deg,
-                                     d.from_below ? ", from below" : "");
+            std::cerr << fmt::format(
+                "bsdfgen: wrote {} (slice theta_i = {} deg, phi_i = {} deg{})\n", slice_out,
+                d.theta_deg, d.phi_deg, d.from_below ? ", from below" : "");
         } else if (info->parsed()) {
             const bs::BsdfTable table = bs::ReadBsdfSummary(info_path);
             if (info_json) {

@@ -33,7 +33,7 @@ struct TraceScene {
     float box_min[3] = {0, 0, 0};  // slab / lateral exit box, µm
     float box_max[3] = {0, 0, 0};
     float footprint[4] = {0, 0, 0, 0};  // x0, y0, x1, y1, µm
-    float eps = 0.0f;  // hit offset, µm
+    float eps = 0.0f;                   // hit offset, µm
     bool periodic = false;
 };
 

@@ -9,34 +9,33 @@
 #include <string>
 
 #include "microscatter/core/error.h"
+#include "microscatter/core/strings.h"
 
 namespace microscatter::bsdf {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string Lower(std::string_view text) {
-    std::string out(text);
-    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return out;
-}
-
 }  // namespace
 
 std::string_view ModeName(Mode mode) {
     switch (mode) {
-        case Mode::kGS: return "GS";
-        case Mode::kGM: return "GM";
-        case Mode::kWS: return "WS";
-        case Mode::kWM: return "WM";
+        case Mode::kGS:
+            return "GS";
+        case Mode::kGM:
+            return "GM";
+        case Mode::kWS:
+            return "WS";
+        case Mode::kWM:
+            return "WM";
     }
     return "?";
 }
 
 Mode ParseMode(std::string_view name) {
-    const std::string lower = Lower(name);
+    const std::string lower = ToLower(name);
     for (Mode m : {Mode::kGS, Mode::kGM, Mode::kWS, Mode::kWM}) {
-        if (lower == Lower(ModeName(m))) return m;
+        if (lower == ToLower(ModeName(m))) return m;
     }
     throw InvalidArgument(fmt::format(
         "unknown mode '{}': allowed GS (geometric, first interaction), GM (geometric, all "
@@ -49,7 +48,7 @@ std::string_view BoundaryName(Boundary boundary) {
 }
 
 Boundary ParseBoundary(std::string_view name) {
-    const std::string lower = Lower(name);
+    const std::string lower = ToLower(name);
     if (lower == "periodic") return Boundary::kPeriodic;
     if (lower == "open") return Boundary::kOpen;
     throw InvalidArgument(fmt::format("unknown boundary '{}': allowed periodic, open", name));
@@ -129,8 +128,8 @@ std::vector<IncidentDirection> IncidentGrid(int n_theta, int n_phi, bool from_be
     out.reserve(static_cast<std::size_t>(n_theta) * static_cast<std::size_t>(n_phi));
     for (int t = 0; t < n_theta; ++t) {
         for (int p = 0; p < n_phi; ++p) {
-            out.push_back(IncidentDirection{(t + 0.5) * 90.0 / n_theta, p * 360.0 / n_phi,
-                                            from_below});
+            out.push_back(
+                IncidentDirection{(t + 0.5) * 90.0 / n_theta, p * 360.0 / n_phi, from_below});
         }
     }
     return out;
@@ -149,7 +148,7 @@ std::vector<IncidentDirection> KlemsBasis(std::string_view name, bool from_below
         {"klems-half", {0, 6.5, 19.5, 32.5, 45.5, 58.5, 71.5, 90}, {1, 8, 12, 16, 20, 12, 8}},
         {"klems-quarter", {0, 9, 27, 45, 63, 90}, {1, 8, 12, 12, 8}},
     };
-    const std::string lower = Lower(name);
+    const std::string lower = ToLower(name);
     for (const Basis& b : kBases) {
         if (lower != b.name) continue;
         std::vector<IncidentDirection> out;
@@ -179,8 +178,8 @@ std::vector<double> ParseAngleList(std::string_view text, std::string_view field
         const double value = std::strtod(item.c_str(), &end);
         if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(value)) {
             throw InvalidArgument(fmt::format(
-                "{}: '{}' is not a number (expected a comma-separated list such as 0,30,60)",
-                field, item));
+                "{}: '{}' is not a number (expected a comma-separated list such as 0,30,60)", field,
+                item));
         }
         out.push_back(value);
         if (comma == std::string::npos) break;

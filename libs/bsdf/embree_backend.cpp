@@ -5,12 +5,12 @@
 // (../../shared/DEPS.md pitfall 3).
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
+#include <pmmintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <xmmintrin.h>
-#include <pmmintrin.h>
 
 #include <atomic>
 #include <cstring>
@@ -77,7 +77,8 @@ void OnEmbreeError(void* user, RTCError code, const char* text) {
 class EmbreeBackend final : public TraceBackend {
   public:
     EmbreeBackend(const TraceScene& scene, int threads)
-        : scene_(scene), threads_(threads > 0 ? threads : int(std::thread::hardware_concurrency())) {
+        : scene_(scene),
+          threads_(threads > 0 ? threads : int(std::thread::hardware_concurrency())) {
         if (threads_ < 1) threads_ = 1;
         device_ = rtcNewDevice("");
         if (device_ == nullptr) {
@@ -89,12 +90,12 @@ class EmbreeBackend final : public TraceBackend {
         RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
         // Copies (Embree needs its vertex buffer padded past the last vertex,
         // which the mesh's vector does not promise); a few MB, once.
-        auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-            mesh.positions.size()));
-        auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-            mesh.triangles.size()));
+        auto* vertices = static_cast<float*>(
+            rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                    3 * sizeof(float), mesh.positions.size()));
+        auto* indices = static_cast<unsigned*>(
+            rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(unsigned), mesh.triangles.size()));
         if (vertices == nullptr || indices == nullptr) Check("allocating the geometry buffers");
         std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * sizeof(float) * 3);
         std::memcpy(indices, mesh.triangles.data(), mesh.triangles.size() * sizeof(unsigned) * 3);

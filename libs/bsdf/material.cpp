@@ -8,15 +8,10 @@
 #include <string>
 
 #include "microscatter/core/error.h"
+#include "microscatter/core/strings.h"
 
 namespace microscatter::bsdf {
 namespace {
-
-std::string Lower(std::string_view text) {
-    std::string out(text);
-    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return out;
-}
 
 bool ParseDouble(const std::string& text, double& value) {
     char* end = nullptr;
@@ -43,8 +38,7 @@ std::shared_ptr<const spectral::IorModel> ParseComplexIndex(const std::string& t
     return std::make_shared<spectral::ConstantIor>(n, k);
 }
 
-std::shared_ptr<const spectral::IorModel> ParseIndex(const std::string& text,
-                                                     std::string_view spec,
+std::shared_ptr<const spectral::IorModel> ParseIndex(const std::string& text, std::string_view spec,
                                                      std::string_view part) {
     if (text.empty()) {
         throw InvalidArgument(fmt::format("material '{}': the {} index is missing", spec, part));
@@ -52,8 +46,7 @@ std::shared_ptr<const spectral::IorModel> ParseIndex(const std::string& text,
     if (auto complex = ParseComplexIndex(text, spec)) return complex;
     double n = 0.0;
     if (ParseDouble(text, n) && n <= 0.0) {
-        throw InvalidArgument(
-            fmt::format("material '{}': {} index {} must be > 0", spec, part, n));
+        throw InvalidArgument(fmt::format("material '{}': {} index {} must be > 0", spec, part, n));
     }
     try {
         return std::shared_ptr<const spectral::IorModel>(spectral::ParseIorSpec(text));
@@ -67,7 +60,7 @@ std::shared_ptr<const spectral::IorModel> ParseIndex(const std::string& text,
 Material Material::Parse(std::string_view spec_view) {
     const std::string spec(spec_view);
     const std::size_t colon = spec.find(':');
-    const std::string kind = Lower(spec.substr(0, colon));
+    const std::string kind = ToLower(spec.substr(0, colon));
     std::string rest = colon == std::string::npos ? std::string() : spec.substr(colon + 1);
     std::shared_ptr<const spectral::IorModel> outside;
     const std::size_t at = rest.rfind('@');
@@ -140,8 +133,7 @@ Material Material::Conductor(std::shared_ptr<const spectral::IorModel> inside,
 
 Material Material::Mirror(double reflectance) {
     if (!(reflectance >= 0.0 && reflectance <= 1.0)) {
-        throw InvalidArgument(
-            fmt::format("mirror reflectance {} is outside [0, 1]", reflectance));
+        throw InvalidArgument(fmt::format("mirror reflectance {} is outside [0, 1]", reflectance));
     }
     Material m;
     m.kind_ = MaterialKind::kMirror;

@@ -28,6 +28,7 @@
 #include "kernels/bvh.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
+#include "microscatter/core/strings.h"
 
 namespace microscatter::bsdf::detail {
 namespace {
@@ -211,12 +212,6 @@ std::vector<DeviceEntry> EnumerateDevices() {
     return entries;
 }
 
-std::string Lower(std::string_view text) {
-    std::string out(text);
-    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return out;
-}
-
 // "" → the first device; "P:D" → by index; else the first device whose
 // platform or device name contains `spec`, ignoring case.
 const DeviceEntry& SelectDevice(const std::vector<DeviceEntry>& devices, const std::string& spec) {
@@ -245,10 +240,10 @@ const DeviceEntry& SelectDevice(const std::vector<DeviceEntry>& devices, const s
         throw RuntimeFailure(fmt::format(
             "OpenCL: no device {} (platform:device); the devices are:{}", spec, listing()));
     }
-    const std::string needle = Lower(spec);
+    const std::string needle = ToLower(spec);
     for (const DeviceEntry& entry : devices) {
-        if (Lower(entry.platform_name).find(needle) != std::string::npos ||
-            Lower(entry.device_name).find(needle) != std::string::npos) {
+        if (ToLower(entry.platform_name).find(needle) != std::string::npos ||
+            ToLower(entry.device_name).find(needle) != std::string::npos) {
             return entry;
         }
     }

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <unordered_map>
 
+#include "microscatter/microgeom/normals.h"
+
 namespace microscatter::bsdf::detail {
 namespace {
 
@@ -13,9 +15,6 @@ using V3 = std::array<double, 3>;
 
 V3 Sub(const microgeom::Vec3f& a, const microgeom::Vec3f& b) {
     return {double(a.x) - b.x, double(a.y) - b.y, double(a.z) - b.z};
-}
-V3 Cross(const V3& a, const V3& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 double Dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 V3 Unit(const V3& a) {
@@ -30,26 +29,31 @@ double Angle(const V3& a, const V3& b) {
 }  // namespace
 
 std::vector<float> TriangleNormals(const microgeom::Mesh& mesh, double crease_deg) {
+    const std::vector<microgeom::Vec3f> faces = microgeom::FaceNormals(mesh);
     const std::size_t nt = mesh.triangles.size();
     const std::size_t nv = mesh.positions.size();
+    if (crease_deg <= 0.0) {
+        std::vector<float> out(3 * nt);
+        for (std::size_t t = 0; t < nt; ++t) {
+            out[3 * t] = faces[t].x;
+            out[3 * t + 1] = faces[t].y;
+            out[3 * t + 2] = faces[t].z;
+        }
+        return out;
+    }
     std::vector<V3> face(nt);
     std::vector<std::array<double, 3>> corner_angle(nt);
+    std::vector<float> out(12 * nt);
     for (std::size_t t = 0; t < nt; ++t) {
+        face[t] = {double(faces[t].x), double(faces[t].y), double(faces[t].z)};
         const auto& tri = mesh.triangles[t];
         const auto& p0 = mesh.positions[tri[0]];
         const auto& p1 = mesh.positions[tri[1]];
         const auto& p2 = mesh.positions[tri[2]];
-        face[t] = Unit(Cross(Sub(p1, p0), Sub(p2, p0)));
         corner_angle[t] = {Angle(Sub(p1, p0), Sub(p2, p0)), Angle(Sub(p2, p1), Sub(p0, p1)),
                            Angle(Sub(p0, p2), Sub(p1, p2))};
+        for (std::size_t a = 0; a < 3; ++a) out[12 * t + a] = float(face[t][a]);
     }
-    std::vector<float> out(12 * nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-        for (int k = 0; k < 4; ++k) {
-            for (int a = 0; a < 3; ++a) out[12 * t + 3 * std::size_t(k) + std::size_t(a)] = float(face[t][std::size_t(a)]);
-        }
-    }
-    if (crease_deg <= 0.0 || nt == 0) return out;
 
     // Vertices that coincide across the tile border of a periodic patch are
     // one vertex for this purpose: map each to a representative.
@@ -68,7 +72,8 @@ std::vector<float> TriangleNormals(const microgeom::Mesh& mesh, double crease_de
         };
         for (std::size_t v = 0; v < nv; ++v) {
             const auto& p = mesh.positions[v];
-            const bool border = std::fabs(p.x - tile.min_x) < q || std::fabs(p.x - tile.max_x) < q ||
+            const bool border = std::fabs(p.x - tile.min_x) < q ||
+                                std::fabs(p.x - tile.max_x) < q ||
                                 std::fabs(p.y - tile.min_y) < q || std::fabs(p.y - tile.max_y) < q;
             if (!border) continue;
             const auto ix = std::int64_t(std::llround(wrap(p.x, tile.min_x, w) / q));

@@ -11,13 +11,13 @@
 
 namespace microscatter::bsdf::detail {
 
-// 12 floats per triangle: face normal, then the shading normals of corners
-// 0, 1, 2 (unit). A corner's normal is the angle-weighted mean (Thürmer &
+// 12 floats per triangle: face normal (microgeom::FaceNormals), then the
+// shading normals of corners 0, 1, 2 (unit); 3 floats (the face normal) when
+// crease_deg <= 0. A corner's normal is the angle-weighted mean (Thürmer &
 // Wüthrich 1998, as microgeom's pseudonormals) of the face normals around its
 // vertex that lie within `crease_deg` of the triangle's own, so sharp edges
 // (V-grooves, a cap meeting its base) stay sharp. On a periodic patch, the
-// faces across the tile border count as neighbours. crease_deg = 0: every
-// corner takes the face normal (hard, faceted shading).
+// faces across the tile border count as neighbours.
 std::vector<float> TriangleNormals(const microgeom::Mesh& mesh, double crease_deg);
 
 }  // namespace microscatter::bsdf::detail

@@ -10,12 +10,12 @@
 #include <numeric>
 
 #include "backend.h"
-#include "shading_normals.h"
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/io.h"
 #include "microscatter/microgeom/metrics.h"
 #include "microscatter/spectral/fresnel.h"
 #include "microscatter/spectral/spectrum.h"
+#include "shading_normals.h"
 
 namespace microscatter::bsdf {
 namespace {
@@ -100,8 +100,9 @@ void Accumulate(const MsPathOutcome* outcomes, const float* weights, std::size_t
                 const bool direct = o.depth == 1;
                 (direct ? a.direct : a.indirect)[bin] += w;
                 a.square[bin] += w * w;
-                a.Add(reflected ? (direct ? Accumulator::kReflDirect : Accumulator::kReflIndirect)
-                            : (direct ? Accumulator::kTransDirect : Accumulator::kTransIndirect),
+                a.Add(reflected
+                          ? (direct ? Accumulator::kReflDirect : Accumulator::kReflIndirect)
+                          : (direct ? Accumulator::kTransDirect : Accumulator::kTransIndirect),
                       w);
                 a.Add(Accumulator::kDssf, w);
             } else if (o.bin == MS_LOST_SIDE) {
@@ -137,8 +138,8 @@ void FillSlice(const Accumulator& a, const OutgoingGrid& grid, Slice& slice) {
     for (std::size_t b = 0; b < bins; ++b) {
         slice.direct[b] = static_cast<float>(scale * a.direct[b] / n);
         slice.indirect[b] = static_cast<float>(scale * a.indirect[b] / n);
-        slice.standard_error[b] = static_cast<float>(
-            scale * StandardError(a.direct[b] + a.indirect[b], a.square[b], n));
+        slice.standard_error[b] =
+            static_cast<float>(scale * StandardError(a.direct[b] + a.indirect[b], a.square[b], n));
         peak = std::max(peak, slice.Value(b));
     }
     double worst = 0.0;
@@ -184,15 +185,7 @@ TraceScene MakeTraceScene(const microgeom::Mesh& mesh, Boundary boundary, double
     TraceScene scene;
     scene.mesh = &mesh;
     scene.smooth = crease_deg > 0.0;
-    std::vector<float> normals = TriangleNormals(mesh, crease_deg);
-    if (scene.smooth) {
-        scene.face_normals = std::move(normals);
-    } else {
-        scene.face_normals.resize(3 * mesh.triangles.size());
-        for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-            for (std::size_t a = 0; a < 3; ++a) scene.face_normals[3 * t + a] = normals[12 * t + a];
-        }
-    }
+    scene.face_normals = TriangleNormals(mesh, crease_deg);
     const microgeom::Box3 b = microgeom::Bounds(mesh);
     microgeom::Box2 tile = mesh.tiling.tile;
     if (!(tile.width() > 0.0 && tile.height() > 0.0)) {
@@ -228,9 +221,12 @@ TraceScene MakeTraceScene(const microgeom::Mesh& mesh, Boundary boundary, double
 
 std::string_view BackendName(BackendKind kind) {
     switch (kind) {
-        case BackendKind::kAuto: return "auto";
-        case BackendKind::kEmbree: return "embree";
-        case BackendKind::kOpenCl: return "opencl";
+        case BackendKind::kAuto:
+            return "auto";
+        case BackendKind::kEmbree:
+            return "embree";
+        case BackendKind::kOpenCl:
+            return "opencl";
     }
     return "?";
 }
@@ -239,17 +235,19 @@ BackendKind ParseBackend(std::string_view name) {
     for (BackendKind k : {BackendKind::kAuto, BackendKind::kEmbree, BackendKind::kOpenCl}) {
         if (name == BackendName(k)) return k;
     }
-    throw InvalidArgument(
-        fmt::format("unknown backend '{}': allowed auto, embree, opencl", name));
+    throw InvalidArgument(fmt::format("unknown backend '{}': allowed auto, embree, opencl", name));
 }
 
 std::vector<std::string> ListOpenClDevices() { return detail::ListOpenClDevices(); }
 
 BackendChoice ChooseBackend(const SimulationOptions& options) {
     switch (options.backend) {
-        case BackendKind::kEmbree: return {BackendKind::kEmbree, "embree (asked for)"};
-        case BackendKind::kOpenCl: return {BackendKind::kOpenCl, "opencl (asked for)"};
-        case BackendKind::kAuto: break;
+        case BackendKind::kEmbree:
+            return {BackendKind::kEmbree, "embree (asked for)"};
+        case BackendKind::kOpenCl:
+            return {BackendKind::kOpenCl, "opencl (asked for)"};
+        case BackendKind::kAuto:
+            break;
     }
     if (!options.opencl_device.empty()) {
         return {BackendKind::kOpenCl, "opencl: a device was named (--device)"};
@@ -279,16 +277,16 @@ void ValidateOptions(const SimulationOptions& options) {
             options.target_error));
     }
     if (!(options.time_budget_s >= 0.0) || !std::isfinite(options.time_budget_s)) {
-        throw InvalidArgument(fmt::format(
-            "--time-budget {} s must be >= 0 (0 = off)", options.time_budget_s));
+        throw InvalidArgument(
+            fmt::format("--time-budget {} s must be >= 0 (0 = off)", options.time_budget_s));
     }
     if (options.max_depth < 1 || options.max_depth > 100000) {
         throw InvalidArgument(
             fmt::format("--max-depth {} is outside 1..100000", options.max_depth));
     }
     if (!(options.crease_deg >= 0.0 && options.crease_deg <= 180.0)) {
-        throw InvalidArgument(fmt::format(
-            "--crease {} deg is outside [0, 180] (0: flat facets)", options.crease_deg));
+        throw InvalidArgument(fmt::format("--crease {} deg is outside [0, 180] (0: flat facets)",
+                                          options.crease_deg));
     }
     if (options.max_wraps < 0) {
         throw InvalidArgument(fmt::format("max_wraps {} must be >= 0", options.max_wraps));
@@ -323,9 +321,10 @@ void ValidateGeometry(const microgeom::Mesh& mesh, const SimulationOptions& opti
         if (report.count(kind) == 0) continue;
         std::string why;
         if (kind == DefectKind::kInconsistentOrientation || kind == DefectKind::kNonManifoldEdge) {
-            why = ": the surface separates the incident medium (the side its normals point to) "
-                  "from the material, so its orientation must be consistent; try "
-                  "'microgeom import --repair'";
+            why =
+                ": the surface separates the incident medium (the side its normals point to) "
+                "from the material, so its orientation must be consistent; try "
+                "'microgeom import --repair'";
         }
         throw InvalidArgument(fmt::format("{}: {}{}\n{}", source, microgeom::DefectKindName(kind),
                                           why, report.Summary()));
@@ -342,8 +341,8 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                    const SimulationOptions& options) {
     ValidateOptions(options);
     ValidateGeometry(mesh, options);
-    const Boundary boundary = options.boundary.value_or(
-        mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen);
+    const Boundary boundary =
+        options.boundary.value_or(mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen);
 
     BsdfTable table;
     table.grid = options.grid;
@@ -378,8 +377,7 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
         const double ratio = feature_um / lambda_um;
         notes.push_back(fmt::format(
             "features: typical curvature diameter {:.3g} um = {:.3g} wavelengths of {:.0f} nm{}",
-            feature_um,
-            ratio, table.wavelengths_nm.back(),
+            feature_um, ratio, table.wavelengths_nm.back(),
             ratio < 10.0 ? "; at this scale diffraction matters and geometric optics (GS/GM) "
                            "omits it: the wave-optics modes (WS/WM) are the model for it"
                          : "; geometric optics is the model for it"));
@@ -460,9 +458,9 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
             const std::size_t channels = achromatic_material ? 1 : n_lambda;
             g.n_weights = static_cast<int>(channels);
             if (channels > MS_MAX_WEIGHTS) {
-                throw InvalidArgument(fmt::format(
-                    "{} wavelengths: a conductor is traced with at most {} at once",
-                    channels, MS_MAX_WEIGHTS));
+                throw InvalidArgument(
+                    fmt::format("{} wavelengths: a conductor is traced with at most {} at once",
+                                channels, MS_MAX_WEIGHTS));
             }
             g.fresnel.resize(channels * kFresnelTableSize);
             for (std::size_t c = 0; c < channels; ++c) {
@@ -484,7 +482,8 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
             for (std::size_t l = 0; l < count; ++l) {
                 Group g;
                 g.lambdas = achromatic_material ? all : std::vector<std::size_t>{l};
-                g.eta_inside = static_cast<float>(material.InsideIndex(table.wavelengths_nm[l]).real());
+                g.eta_inside =
+                    static_cast<float>(material.InsideIndex(table.wavelengths_nm[l]).real());
                 g.eta_outside = static_cast<float>(material.OutsideIndex(table.wavelengths_nm[l]));
                 groups.push_back(g);
             }
@@ -551,8 +550,8 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                 if (check_error || options.progress) {
                     for (const auto& a : acc) {
                         FillSlice(a, table.grid, probe);
-                        worst = std::max({worst, probe.relative_error_dssf,
-                                          probe.relative_error_peak});
+                        worst =
+                            std::max({worst, probe.relative_error_dssf, probe.relative_error_peak});
                     }
                 }
                 if (options.progress) {

@@ -9,18 +9,12 @@
 #include <string>
 
 #include "microscatter/core/error.h"
+#include "microscatter/core/strings.h"
 #include "table_internal.h"
 
 namespace microscatter::bsdf {
 
 namespace {
-
-std::string Lower(std::string_view text) {
-    std::string lower(text);
-    std::transform(lower.begin(), lower.end(), lower.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return lower;
-}
 
 // The energy fractions are estimates of fractions of the incident flux: finite
 // and non-negative (their sum is checked by the generator's tests, not here:
@@ -65,7 +59,7 @@ std::string_view NormalisationName(Normalisation normalisation) {
 }
 
 Normalisation ParseNormalisation(std::string_view name) {
-    const std::string lower = Lower(name);
+    const std::string lower = ToLower(name);
     if (lower == "none") return Normalisation::kNone;
     if (lower == "dssf") return Normalisation::kDssf;
     throw InvalidArgument(

@@ -15,6 +15,7 @@
 
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
+#include "microscatter/core/strings.h"
 #include "microscatter/image/image.h"
 
 namespace microscatter::image {
@@ -37,13 +38,6 @@ const char* SampleFormatName(SampleFormat format) {
             return "float";
     }
     return "?";
-}
-
-std::string LowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return ext;
 }
 
 FileFormat FormatForPath(const std::string& path) {

@@ -23,6 +23,7 @@
 #include "huge_pages.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
+#include "microscatter/core/strings.h"
 
 namespace microscatter::microgeom {
 
@@ -31,13 +32,6 @@ namespace {
 constexpr std::string_view kMetadataTag = "microscatter-heightmap";
 
 std::string Label(const std::string& source) { return source.empty() ? "heightmap" : source; }
-
-std::string LowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return ext;
-}
 
 bool IsTextExtension(const std::string& ext) {
     return ext == ".txt" || ext == ".asc" || ext == ".dat" || ext == ".csv";

@@ -11,6 +11,7 @@
 #include "chart_internal.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
+#include "microscatter/core/strings.h"
 #include "text.h"
 
 namespace microscatter::plot {
@@ -280,9 +281,7 @@ ChartLayout Chart::Layout(int width, int height) const {
 }
 
 void Chart::WritePng(const std::string& path, int width, int height) const {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string ext = LowerExtension(path);
     if (ext != ".png") {
         throw InvalidArgument(
             fmt::format("{}: WritePng writes .png files, not '{}' (use image::WriteImage on "

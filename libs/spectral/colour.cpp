@@ -9,6 +9,7 @@
 
 #include "embedded/microscatter_spectral.h"
 #include "microscatter/core/error.h"
+#include "microscatter/core/strings.h"
 #include "microscatter/core/text_table.h"
 
 namespace microscatter::spectral {
@@ -152,13 +153,6 @@ const ColourData& Data() {
     return data;
 }
 
-std::string Lower(std::string_view text) {
-    std::string lower(text);
-    std::transform(lower.begin(), lower.end(), lower.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return lower;
-}
-
 // `spectrum` extended by its end values to cover the observers' range.
 SampledSpectrum ClampedToObserverRange(const SampledSpectrum& spectrum) {
     if (spectrum.min_nm() <= kObserverMinNm && spectrum.max_nm() >= kObserverMaxNm) {
@@ -194,7 +188,7 @@ double Decode(double encoded) {
 }  // namespace
 
 Observer ParseObserver(std::string_view name) {
-    const std::string lower = Lower(name);
+    const std::string lower = ToLower(name);
     if (lower == "cie1931" || lower == "2deg") return Observer::kCie1931_2deg;
     if (lower == "cie1964" || lower == "10deg") return Observer::kCie1964_10deg;
     throw InvalidArgument(fmt::format(
@@ -206,7 +200,7 @@ std::string_view ObserverName(Observer observer) {
 }
 
 Illuminant ParseIlluminant(std::string_view name) {
-    const std::string lower = Lower(name);
+    const std::string lower = ToLower(name);
     if (lower == "d65") return Illuminant::kD65;
     if (lower == "e") return Illuminant::kE;
     throw InvalidArgument(fmt::format("illuminant '{}' unknown: allowed names are D65, E", name));

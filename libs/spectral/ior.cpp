@@ -12,6 +12,7 @@
 
 #include "embedded/microscatter_spectral.h"
 #include "microscatter/core/error.h"
+#include "microscatter/core/strings.h"
 #include "microscatter/core/text_table.h"
 
 namespace microscatter::spectral {
@@ -372,12 +373,6 @@ std::string_view Trim(std::string_view s) {
     return s;
 }
 
-std::string Lower(std::string_view s) {
-    std::string out(s);
-    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return out;
-}
-
 bool ParseDouble(std::string_view text, double& value) {
     text = Trim(text);
     if (text.empty()) return false;
@@ -431,7 +426,7 @@ std::unique_ptr<IorModel> ParseUnconfigured(std::string_view spec) {
     if (ParseDouble(trimmed, value)) return std::make_unique<ConstantIor>(value);
 
     const std::size_t colon = trimmed.find(':');
-    const std::string kind = Lower(Trim(trimmed.substr(0, colon)));
+    const std::string kind = ToLower(Trim(trimmed.substr(0, colon)));
     const bool has_args = colon != std::string_view::npos;
     const std::string_view args = has_args ? trimmed.substr(colon + 1) : std::string_view{};
     auto no_args = [&](std::unique_ptr<IorModel> model) {

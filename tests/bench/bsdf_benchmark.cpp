@@ -55,7 +55,6 @@ const mg::Mesh& BenchMesh(int which) {
     return *slot;
 }
 
-
 bs::Material BenchMaterial(int which) {
     return which == 0 ? bs::Material::Mirror(1.0) : bs::Material::Parse("dielectric:1.5");
 }
@@ -64,8 +63,8 @@ void BM_RawIntersect(benchmark::State& state) {
     const mg::Mesh& mesh = BenchMesh(int(state.range(0)));
     RTCDevice device = rtcNewDevice("");
     RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                          RTC_FORMAT_FLOAT3, 12, mesh.positions.size()));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, mesh.positions.size()));
     auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
         geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, mesh.triangles.size()));
     std::memcpy(v, mesh.positions.data(), mesh.positions.size() * 12);
@@ -87,31 +86,34 @@ void BM_RawIntersect(benchmark::State& state) {
     std::int64_t hits = 0;
     for (auto _ : state) {
         std::atomic<std::int64_t> local_hits{0};
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](auto range) {
-            _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-            _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-            std::int64_t n = 0;
-            for (std::size_t s = range.begin(); s != range.end(); ++s) {
-                const std::size_t tile = s / 64, local = s % 64, tiles = grid / 8;
-                const std::size_t ix = (tile % tiles) * 8 + local % 8;
-                const std::size_t iy = (tile / tiles) * 8 + local / 8;
-                RTCIntersectContext context;
-                rtcInitIntersectContext(&context);
-                RTCRayHit rh{};
-                rh.ray.org_x = float(mesh.tiling.tile.min_x + (double(ix) + 0.5) / grid * w);
-                rh.ray.org_y = float(mesh.tiling.tile.min_y + (double(iy) + 0.5) / grid * h);
-                rh.ray.org_z = top;
-                rh.ray.dir_x = dir[0];
-                rh.ray.dir_y = dir[1];
-                rh.ray.dir_z = dir[2];
-                rh.ray.tfar = 1e30f;
-                rh.ray.mask = 0xFFFFFFFFu;
-                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rtcIntersect1(scene, &context, &rh);
-                n += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-            }
-            local_hits += n;
-        }, tbb::simple_partitioner());
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, count, 4096),
+            [&](auto range) {
+                _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+                _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+                std::int64_t n = 0;
+                for (std::size_t s = range.begin(); s != range.end(); ++s) {
+                    const std::size_t tile = s / 64, local = s % 64, tiles = grid / 8;
+                    const std::size_t ix = (tile % tiles) * 8 + local % 8;
+                    const std::size_t iy = (tile / tiles) * 8 + local / 8;
+                    RTCIntersectContext context;
+                    rtcInitIntersectContext(&context);
+                    RTCRayHit rh{};
+                    rh.ray.org_x = float(mesh.tiling.tile.min_x + (double(ix) + 0.5) / grid * w);
+                    rh.ray.org_y = float(mesh.tiling.tile.min_y + (double(iy) + 0.5) / grid * h);
+                    rh.ray.org_z = top;
+                    rh.ray.dir_x = dir[0];
+                    rh.ray.dir_y = dir[1];
+                    rh.ray.dir_z = dir[2];
+                    rh.ray.tfar = 1e30f;
+                    rh.ray.mask = 0xFFFFFFFFu;
+                    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                    rtcIntersect1(scene, &context, &rh);
+                    n += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+                }
+                local_hits += n;
+            },
+            tbb::simple_partitioner());
         hits += local_hits;
     }
     benchmark::DoNotOptimize(hits);
@@ -121,7 +123,12 @@ void BM_RawIntersect(benchmark::State& state) {
     rtcReleaseScene(scene);
     rtcReleaseDevice(device);
 }
-BENCHMARK(BM_RawIntersect)->Arg(0)->Arg(1)->ArgName("mesh")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RawIntersect)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("mesh")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // range(0): mesh, range(1): material (0 mirror, 1 dielectric), range(2): backend
 // (0 Embree, 1 OpenCL), range(3): samples.

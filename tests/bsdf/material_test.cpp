@@ -31,10 +31,9 @@ TEST(Material, ParsesTheCommandLineSpecs) {
 }
 
 TEST(Material, RejectsWhatIsNotAMaterial) {
-    for (const char* bad :
-         {"dielectric:0", "dielectric:-2", "dielectric:", "dielectric:1.2+3i", "conductor:1-2i",
-          "mirror:1.5", "mirror:-0.1", "mirror:0.5@1.3", "glass:1.5", "dielectric:1.5@1+1i",
-          "dielectric:unobtainium"}) {
+    for (const char* bad : {"dielectric:0", "dielectric:-2", "dielectric:", "dielectric:1.2+3i",
+                            "conductor:1-2i", "mirror:1.5", "mirror:-0.1", "mirror:0.5@1.3",
+                            "glass:1.5", "dielectric:1.5@1+1i", "dielectric:unobtainium"}) {
         EXPECT_THROW(bs::Material::Parse(bad), microscatter::InvalidArgument) << bad;
     }
     try {

@@ -23,10 +23,10 @@
 
 #include "backend.h"
 #include "kernels/bvh.h"
+#include "microscatter/bsdf/simulate.h"
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/mesh.h"
 #include "microscatter/microgeom/procedural.h"
-#include "microscatter/bsdf/simulate.h"
 
 // The host reference: path.h's tracer over the flat BVH, on the host.
 #define MS_SCENE_PARAMS \
@@ -65,8 +65,8 @@ bool HaveOpenClDevice() {
 
 // The scene as simulate.cpp makes it, with flat facets (face normals only).
 TraceScene MakeScene(const mg::Mesh& mesh, bool periodic) {
-    return MakeTraceScene(mesh, periodic && mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen,
-                          0.0);
+    return MakeTraceScene(
+        mesh, periodic && mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen, 0.0);
 }
 
 MsSliceParams MakeParams(const TraceScene& scene, double theta_deg, double phi_deg, int material,
@@ -368,7 +368,22 @@ const PassCase kCases[] = {
     {"OverhangOpenDielectricOddGrid", 3, false, 20.0, 300.0, MS_MATERIAL_DIELECTRIC, 0, 12},
 };
 
-class OpenClPass : public ::testing::TestWithParam<PassCase> {};
+// Each case's mesh, scene, pass parameters and Fresnel table.
+class OpenClPass : public ::testing::TestWithParam<PassCase> {
+  protected:
+    void SetUp() override {
+        const PassCase& c = GetParam();
+        mesh_ = MakeMesh(c.mesh);
+        scene_ = MakeScene(mesh_, c.periodic);
+        params_ = MakeParams(scene_, c.theta_deg, c.phi_deg, c.material, c.n_weights, c.grid);
+        if (c.material == MS_MATERIAL_CONDUCTOR)
+            fresnel_ = MakeFresnel(c.n_weights, params_.fresnel_size);
+    }
+    mg::Mesh mesh_;
+    TraceScene scene_;  // refers to mesh_
+    MsSliceParams params_{};
+    std::vector<float> fresnel_;
+};
 
 // The device runs the same code as the host reference over the same BVH, so
 // the paths agree but for the rare sample whose rounding differs (the
@@ -376,16 +391,9 @@ class OpenClPass : public ::testing::TestWithParam<PassCase> {};
 TEST_P(OpenClPass, MatchesTheHostTraversal) {
     SKIP_WITHOUT_OPENCL();
     const PassCase& c = GetParam();
-    const mg::Mesh mesh = MakeMesh(c.mesh);
-    const TraceScene scene = MakeScene(mesh, c.periodic);
-    const MsSliceParams p =
-        MakeParams(scene, c.theta_deg, c.phi_deg, c.material, c.n_weights, c.grid);
-    const std::vector<float> fresnel = c.material == MS_MATERIAL_CONDUCTOR
-                                           ? MakeFresnel(c.n_weights, p.fresnel_size)
-                                           : std::vector<float>{};
-    std::unique_ptr<TraceBackend> backend = MakeOpenClBackend(scene, "");
-    const PassResult device = RunBackend(*backend, p, fresnel);
-    const PassResult host = RunHost(BuildFlatBvh(mesh), scene, p, fresnel);
+    std::unique_ptr<TraceBackend> backend = MakeOpenClBackend(scene_, "");
+    const PassResult device = RunBackend(*backend, params_, fresnel_);
+    const PassResult host = RunHost(BuildFlatBvh(mesh_), scene_, params_, fresnel_);
     EXPECT_GE(ExpectAgreement(device, host, c.n_weights, 1e-3), 0.999);
     ExpectVariedPaths(device, c.mesh >= 2 ? 3 : 1);
 }
@@ -395,20 +403,13 @@ TEST_P(OpenClPass, MatchesTheHostTraversal) {
 TEST_P(OpenClPass, MatchesTheEmbreeBackend) {
     SKIP_WITHOUT_OPENCL();
     const PassCase& c = GetParam();
-    const mg::Mesh mesh = MakeMesh(c.mesh);
-    const TraceScene scene = MakeScene(mesh, c.periodic);
-    const MsSliceParams p =
-        MakeParams(scene, c.theta_deg, c.phi_deg, c.material, c.n_weights, c.grid);
-    const std::vector<float> fresnel = c.material == MS_MATERIAL_CONDUCTOR
-                                           ? MakeFresnel(c.n_weights, p.fresnel_size)
-                                           : std::vector<float>{};
-    std::unique_ptr<TraceBackend> opencl = MakeOpenClBackend(scene, "");
-    std::unique_ptr<TraceBackend> embree = MakeEmbreeBackend(scene, 2);
-    const PassResult a = RunBackend(*opencl, p, fresnel);
-    const PassResult b = RunBackend(*embree, p, fresnel);
+    std::unique_ptr<TraceBackend> opencl = MakeOpenClBackend(scene_, "");
+    std::unique_ptr<TraceBackend> embree = MakeEmbreeBackend(scene_, 2);
+    const PassResult a = RunBackend(*opencl, params_, fresnel_);
+    const PassResult b = RunBackend(*embree, params_, fresnel_);
     EXPECT_GE(ExpectAgreement(a, b, c.n_weights, 2e-3), 0.999);
     // The same backend again: the same numbers (no state between passes).
-    const PassResult again = RunBackend(*opencl, p, fresnel);
+    const PassResult again = RunBackend(*opencl, params_, fresnel_);
     EXPECT_EQ(ExpectAgreement(a, again, c.n_weights, 0.0), 1.0);
 }
 
@@ -574,14 +575,15 @@ void ExpectBackendsAgree(const microgeom::Mesh& mesh, const bsdf::Material& mate
     auto close = [&](double x, double y, double ex, double ey, const char* what) {
         EXPECT_NEAR(x, y, 4.0 * std::hypot(ex, ey) + 1e-12) << mesh.source << " " << what;
     };
-    close(sa.energy.reflected(), sb.energy.reflected(), sa.energy_standard_error.reflected_direct +
-              sa.energy_standard_error.reflected_indirect,
+    close(sa.energy.reflected(), sb.energy.reflected(),
+          sa.energy_standard_error.reflected_direct + sa.energy_standard_error.reflected_indirect,
           sb.energy_standard_error.reflected_direct + sb.energy_standard_error.reflected_indirect,
           "reflected");
-    close(sa.energy.transmitted(), sb.energy.transmitted(),
-          sa.energy_standard_error.transmitted_direct + sa.energy_standard_error.transmitted_indirect,
-          sb.energy_standard_error.transmitted_direct + sb.energy_standard_error.transmitted_indirect,
-          "transmitted");
+    close(
+        sa.energy.transmitted(), sb.energy.transmitted(),
+        sa.energy_standard_error.transmitted_direct + sa.energy_standard_error.transmitted_indirect,
+        sb.energy_standard_error.transmitted_direct + sb.energy_standard_error.transmitted_indirect,
+        "transmitted");
 }
 
 }  // namespace

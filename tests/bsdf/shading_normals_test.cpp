@@ -28,7 +28,8 @@ TEST(ShadingNormals, SharpEdgesStaySharp) {
     const auto n = bs::detail::TriangleNormals(mesh, 30.0);
     for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
         for (int k = 1; k <= 3; ++k) {
-            ASSERT_NEAR(Dot3(&n[12 * t], &n[12 * t + 3 * std::size_t(k)]), 1.0, 1e-6) << t << " " << k;
+            ASSERT_NEAR(Dot3(&n[12 * t], &n[12 * t + 3 * std::size_t(k)]), 1.0, 1e-6)
+                << t << " " << k;
         }
     }
 }
@@ -46,8 +47,8 @@ TEST(ShadingNormals, CurvedSurfacesGetTheSmoothNormal) {
             if (v.z < 0.5) continue;  // on the cap, away from its base circle
             const double cx = (std::floor(v.x / p.spacing_um) + 0.5) * p.spacing_um;
             const double cy = (std::floor(v.y / p.spacing_um) + 0.5) * p.spacing_um;
-            const float exact[3] = {float((v.x - cx) / p.radius_um), float((v.y - cy) / p.radius_um),
-                                    float(v.z / p.radius_um)};
+            const float exact[3] = {float((v.x - cx) / p.radius_um),
+                                    float((v.y - cy) / p.radius_um), float(v.z / p.radius_um)};
             worst_corner = std::max(worst_corner, 1 - Dot3(exact, &n[12 * t + 3 * (k + 1)]));
             worst_face = std::max(worst_face, 1 - Dot3(exact, &n[12 * t]));
         }

@@ -3,11 +3,12 @@
 // estimated from N paths has σ = sqrt(p(1-p)/N) for a dielectric (paths of
 // weight 0 or 1); mirrors and conductors weight paths deterministically, so
 // their flat-surface results are exact.
+#include "microscatter/bsdf/simulate.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "microscatter/bsdf/simulate.h"
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/procedural.h"
 #include "microscatter/spectral/fresnel.h"
@@ -46,7 +47,9 @@ double BinEnergy(const bs::BsdfTable& t, const bs::Slice& s, std::size_t bin) {
     return s.Value(bin) * t.grid.projected_solid_angle();
 }
 
-double Sigma(double p, std::uint64_t n) { return std::sqrt(std::max(p * (1 - p), 1e-12) / double(n)); }
+double Sigma(double p, std::uint64_t n) {
+    return std::sqrt(std::max(p * (1 - p), 1e-12) / double(n));
+}
 
 }  // namespace
 
@@ -71,11 +74,12 @@ TEST(Simulate, FlatDielectricFollowsFresnelAndSnell) {
     for (bool below : {false, true}) {
         for (double theta : {0.0, 30.0, 50.0, 70.0}) {
             bs::IncidentDirection d{theta, 0.0, below};
-            const auto t = bs::Simulate(Flat(), bs::Material::Parse("dielectric:1.5"),
-                                        Options({d}, samples));
+            const auto t =
+                bs::Simulate(Flat(), bs::Material::Parse("dielectric:1.5"), Options({d}, samples));
             const bs::Slice& s = t.slices.at(0);
             const double eta = below ? 1.0 / n : n;
-            const double fr = microscatter::spectral::FresnelDielectric(std::cos(theta * kPi / 180), eta);
+            const double fr =
+                microscatter::spectral::FresnelDielectric(std::cos(theta * kPi / 180), eta);
             const double sigma = Sigma(fr, s.samples);
             EXPECT_NEAR(s.energy.reflected(), fr, 3 * sigma + 1e-12) << theta << " below " << below;
             // R + T = 1, nothing lost on a periodic flat dielectric.
@@ -88,9 +92,9 @@ TEST(Simulate, FlatDielectricFollowsFresnelAndSnell) {
             const double sin_t = std::sin(theta * kPi / 180) / eta;
             if (sin_t < 1.0) {
                 const double cos_t = std::sqrt(1 - sin_t * sin_t);
-                const bs::Direction wt{-wi.x / std::sin(theta * kPi / 180 + 1e-300) * sin_t *
-                                           (theta > 0 ? 1 : 0),
-                                       0.0, below ? cos_t : -cos_t};
+                const bs::Direction wt{
+                    -wi.x / std::sin(theta * kPi / 180 + 1e-300) * sin_t * (theta > 0 ? 1 : 0), 0.0,
+                    below ? cos_t : -cos_t};
                 const std::size_t refr = t.grid.Bin(wt);
                 EXPECT_NEAR(BinEnergy(t, s, refr), s.energy.transmitted(), 1e-6) << theta;
             } else {
@@ -104,10 +108,9 @@ TEST(Simulate, EnergyIsConservedOnEveryGenerator) {
     // No flux may leak through a closed periodic sheet (missed) or be lost on
     // these shallow patches; reflected + transmitted is then 1 for a
     // non-absorbing dielectric, exactly as the paths are counted.
-    for (mg::ProceduralKind kind :
-         {mg::ProceduralKind::kFlat, mg::ProceduralKind::kRidged, mg::ProceduralKind::kSinusoid,
-          mg::ProceduralKind::kHemispheres, mg::ProceduralKind::kOverhang,
-          mg::ProceduralKind::kAxicon}) {
+    for (mg::ProceduralKind kind : {mg::ProceduralKind::kFlat, mg::ProceduralKind::kRidged,
+                                    mg::ProceduralKind::kSinusoid, mg::ProceduralKind::kHemispheres,
+                                    mg::ProceduralKind::kOverhang, mg::ProceduralKind::kAxicon}) {
         const mg::Mesh mesh = mg::Generate(mg::DefaultProceduralParams(kind));
         auto o = Options({{0.0, 0.0}, {45.0, 20.0}, {30.0, 0.0, true}}, 1 << 16, 32);
         const auto t = bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
@@ -192,7 +195,8 @@ TEST(Simulate, VGrooveMirrorIsReciprocal) {
 }
 
 TEST(Simulate, SameSeedSameResultWhateverTheThreads) {
-    const mg::Mesh mesh = mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
+    const mg::Mesh mesh =
+        mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
     auto o = Options({{30.0, 10.0}}, 1 << 16, 32);
     o.threads = 1;
     const auto a = bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
@@ -224,7 +228,8 @@ TEST(Simulate, SingleScatteringIsTheDirectTermOfMultiple) {
 TEST(Simulate, StandardErrorsMatchTheSpreadOfIndependentRuns) {
     // The per-bin standard error the generator reports must describe the
     // scatter between runs with different seeds (χ²-like check over bins).
-    const mg::Mesh mesh = mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
+    const mg::Mesh mesh =
+        mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
     auto o = Options({{30.0, 0.0}}, 1 << 14, 8);
     std::vector<bs::BsdfTable> runs;
     for (std::uint64_t seed = 1; seed <= 2; ++seed) {
@@ -257,7 +262,8 @@ TEST(Simulate, TargetErrorStopsEarly) {
 }
 
 TEST(Simulate, NormalisationScalesToUnitDssfAndKeepsRawValues) {
-    const mg::Mesh mesh = mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
+    const mg::Mesh mesh =
+        mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
     auto o = Options({{30.0, 0.0}}, 1 << 14, 16);
     o.normalisation = bs::Normalisation::kDssf;
     const auto t = bs::Simulate(mesh, bs::Material::Parse("conductor:gold"), o);

@@ -36,8 +36,8 @@ std::string_view BackendName(BackendKind kind);  // "auto", "embree", "opencl"
 BackendKind ParseBackend(std::string_view name);
 
 struct Progress {
-    std::size_t slice = 0;   // index of the slice being computed
-    std::size_t slices = 0;  // total
+    std::size_t slice = 0;          // index of the slice being computed
+    std::size_t slices = 0;         // total
     std::uint64_t samples = 0;      // done in this slice
     std::uint64_t samples_max = 0;  // planned for this slice (the cap)
     double relative_error = 0.0;    // worst of DSSF and peak so far

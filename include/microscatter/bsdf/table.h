@@ -90,8 +90,8 @@ struct Slice {
 
 // Everything a result says about how it was made.
 struct BsdfMetadata {
-    std::string generator;       // "microscatter bsdfgen 0.1.0"
-    std::string created;         // ISO 8601 UTC
+    std::string generator;  // "microscatter bsdfgen 0.1.0"
+    std::string created;    // ISO 8601 UTC
     std::string command_line;
     std::string geometry_source;  // file name or generator with parameters
     std::string geometry_hash;    // hex FNV-1a 64 of positions and triangles

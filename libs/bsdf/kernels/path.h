@@ -55,9 +55,9 @@ typedef int32_t ms_i32;
 #define MS_MATERIAL_MIRROR 2
 
 /* Outcomes other than a bin index (bin >= 0). */
-#define MS_LOST_SIDE (-1)   /* left through a side of an open patch */
-#define MS_LOST_DEPTH (-2)  /* more interactions or wraps than allowed */
-#define MS_MISSED (-3)      /* crossed the slab without meeting the surface */
+#define MS_LOST_SIDE (-1)    /* left through a side of an open patch */
+#define MS_LOST_DEPTH (-2)   /* more interactions or wraps than allowed */
+#define MS_MISSED (-3)       /* crossed the slab without meeting the surface */
 #define MS_HIGHER_ORDER (-4) /* mode GS: met the surface a second time */
 
 /* At most this many weight channels per path (wavelengths of a conductor). */
@@ -76,27 +76,27 @@ typedef struct {
  * the host as a kernel argument: only 4- and 8-byte members, sizes checked by
  * a static_assert on the host. */
 typedef struct {
-    ms_u64 key;              /* random stream of the slice (seed, slice) */
-    float box_min[4];        /* lateral tile / slab box, µm (w unused) */
+    ms_u64 key;       /* random stream of the slice (seed, slice) */
+    float box_min[4]; /* lateral tile / slab box, µm (w unused) */
     float box_max[4];
-    float wi[4];             /* unit direction toward the source (w unused) */
-    float footprint[4];      /* x0, y0, x1, y1: where paths start (the tile), µm */
-    float eta_outside;       /* dielectric: real index on the side normals point to */
-    float eta_inside;        /* real index on the other side */
+    float wi[4];        /* unit direction toward the source (w unused) */
+    float footprint[4]; /* x0, y0, x1, y1: where paths start (the tile), µm */
+    float eta_outside;  /* dielectric: real index on the side normals point to */
+    float eta_inside;   /* real index on the other side */
     float mirror_reflectance;
-    float eps;               /* offset from a hit along its normal, µm */
-    ms_i32 smooth;           /* normals hold 12 floats a triangle (face, 3 corners), else 3 */
-    ms_i32 material;         /* MS_MATERIAL_* */
-    ms_i32 periodic;         /* 1: wrap at the lateral box; 0: lost there */
-    ms_i32 max_depth;        /* interactions */
+    float eps;        /* offset from a hit along its normal, µm */
+    ms_i32 smooth;    /* normals hold 12 floats a triangle (face, 3 corners), else 3 */
+    ms_i32 material;  /* MS_MATERIAL_* */
+    ms_i32 periodic;  /* 1: wrap at the lateral box; 0: lost there */
+    ms_i32 max_depth; /* interactions */
     ms_i32 max_wraps;
-    ms_i32 single_bounce;    /* mode GS: end at the second interaction */
-    ms_i32 res_w;            /* outgoing bins per hemisphere, W x H */
+    ms_i32 single_bounce; /* mode GS: end at the second interaction */
+    ms_i32 res_w;         /* outgoing bins per hemisphere, W x H */
     ms_i32 res_h;
-    ms_i32 grid;             /* strata per side of a pass (a multiple of MS_TILE) */
+    ms_i32 grid; /* strata per side of a pass (a multiple of MS_TILE) */
     ms_u32 pass;
-    ms_i32 n_weights;        /* weight channels: 0 (weight 1), 1 (mirror), or one per wavelength */
-    ms_i32 fresnel_size;     /* conductor: entries per channel of the F_r(cos) table */
+    ms_i32 n_weights;    /* weight channels: 0 (weight 1), 1 (mirror), or one per wavelength */
+    ms_i32 fresnel_size; /* conductor: entries per channel of the F_r(cos) table */
 } MsSliceParams;
 
 typedef struct {
@@ -118,7 +118,9 @@ MS_INLINE MsVec3 MsMadd(MsVec3 a, MsVec3 b, float s) {
 }
 MS_INLINE float MsDot(MsVec3 a, MsVec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 MS_INLINE MsVec3 MsNormalize(MsVec3 a) { return MsScale(a, 1.0f / MS_SQRT(MsDot(a, a))); }
-MS_INLINE float MsComponent(MsVec3 a, int axis) { return axis == 0 ? a.x : (axis == 1 ? a.y : a.z); }
+MS_INLINE float MsComponent(MsVec3 a, int axis) {
+    return axis == 0 ? a.x : (axis == 1 ? a.y : a.z);
+}
 
 /* SplitMix64 finaliser (Steele, Lea & Flood 2014): a counter-based generator,
  * so a sample's numbers depend on (key, counter) only, not on which thread or
@@ -219,11 +221,11 @@ MS_INLINE void MsStartRay(const MsSliceParams* p, ms_u64 key, ms_u32 sample, MsV
 #if defined(MS_SCENE_PARAMS) && !defined(MICROSCATTER_BSDF_PATH_TRACER)
 #define MICROSCATTER_BSDF_PATH_TRACER
 
-/* Traces one path. face_normals: see MsSliceParams.smooth. weights[0 .. n_weights) receive its weight per channel;
- * *rays counts the ray queries it made. */
+/* Traces one path. face_normals: see MsSliceParams.smooth. weights[0 .. n_weights) receive its
+ * weight per channel; *rays counts the ray queries it made. */
 MS_INLINE void MsTracePath(MS_SCENE_PARAMS, MS_GLOBAL const float* face_normals,
-                           MS_GLOBAL const float* fresnel, const MsSliceParams* p,
-                           ms_u32 sample, MsPathOutcome* out, float* weights, ms_u32* rays) {
+                           MS_GLOBAL const float* fresnel, const MsSliceParams* p, ms_u32 sample,
+                           MsPathOutcome* out, float* weights, ms_u32* rays) {
     ms_u64 key = MsSampleKey(p->key, p->pass, sample);
     ms_u32 counter = 2;
     int depth = 0;
@@ -264,8 +266,10 @@ MS_INLINE void MsTracePath(MS_SCENE_PARAMS, MS_GLOBAL const float* face_normals,
                 return;
             }
             org = MsMadd(org, dir, t_exit);
-            if (axis == 0) org.x = (face & 1) ? p->box_min[0] : p->box_max[0];
-            else org.y = (face & 1) ? p->box_min[1] : p->box_max[1];
+            if (axis == 0)
+                org.x = (face & 1) ? p->box_min[0] : p->box_max[0];
+            else
+                org.y = (face & 1) ? p->box_min[1] : p->box_max[1];
             continue;
         }
         ++depth;

@@ -15,7 +15,7 @@
  * a * b + c into a fused multiply-add (OpenCL C allows it by default). */
 #pragma OPENCL FP_CONTRACT OFF
 
-#define MS_SCENE_PARAMS                                                                 \
+#define MS_SCENE_PARAMS                                                               \
     __global const MsBvhNode *bvh_nodes, __global const MsBvhTriangle *bvh_triangles, \
         __global const float *vertices
 #define MS_SCENE_ARGS bvh_nodes, bvh_triangles, vertices
