@@ -45,4 +45,12 @@ expect_invalid "not available yet" --generate flat --mode WM
 expect_invalid "unknown parameter 'radius'" --generate flat:radius=2
 expect_invalid "does not tile" --geometry "$work/square.obj" --boundary periodic
 expect_invalid "orientation" --geometry "$work/flipped.obj"
+# An output that cannot be written is reported (exit 3) before any tracing.
+set +e
+"$tool" run --generate flat --samples 4096 --quiet -o "$work/missing/x.bsdf" >/dev/null 2>"$work/io.err"
+rc=$?
+set -e
+[ "$rc" -eq 3 ] || fail "unwritable output gave exit code $rc, expected 3: $(cat "$work/io.err")"
+grep -q "missing" "$work/io.err" || fail "the message does not name the folder: $(cat "$work/io.err")"
+! grep -q "backend:" "$work/io.err" || fail "work started before the output was checked"
 echo "bsdfgen_test: ok"

@@ -82,3 +82,26 @@ TEST(ShadingNormals, PeriodicBordersSeeTheFacesAcross) {
     // half the tilt between neighbouring faces.
     EXPECT_LT(worst, 5e-4);
 }
+
+TEST(ShadingNormals, AngleWeightingIgnoresHowAFaceIsSplit) {
+    // Two planes meeting at 20° in a vertex, each covering a 90° wedge around
+    // it: one wedge as three triangles, the other as one. Weighted by corner
+    // angle the vertex normal is the bisector, whatever the split.
+    const double t = std::tan(10.0 * M_PI / 180);
+    mg::Mesh mesh;
+    mesh.positions.push_back({0, 0, 0});
+    auto at = [&](double deg, double slope) {
+        const double a = deg * M_PI / 180;
+        mesh.positions.push_back(
+            {float(std::cos(a)), float(std::sin(a)), float(slope * std::sin(a))});
+        return std::uint32_t(mesh.positions.size() - 1);
+    };
+    const std::uint32_t a0 = at(45, t), a1 = at(75, t), a2 = at(105, t), a3 = at(135, t);
+    const std::uint32_t b0 = at(225, -t), b1 = at(315, -t);
+    mesh.triangles = {{0, a0, a1}, {0, a1, a2}, {0, a2, a3}, {0, b0, b1}};
+    const auto n = bs::detail::TriangleNormals(mesh, 30.0);
+    const float up[3] = {0, 0, 1};
+    for (std::size_t tri = 0; tri < 4; ++tri) {
+        EXPECT_NEAR(Dot3(up, &n[12 * tri + 3]), 1.0, 1e-6) << tri;  // corner 0 is the vertex
+    }
+}
