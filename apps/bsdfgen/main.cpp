@@ -252,7 +252,9 @@ struct RunArgs {
     std::string geometry, generate = {}, material = "dielectric:1.5";
     std::string theta_i = "0", phi_i = "0", incident_grid, incident_basis, side = "above";
     std::string res = "128", mode = "GM", boundary, backend = "auto", device, normalise = "none";
-    std::string wavelengths;
+    std::string wavelengths, coherence = "sun", integrator = "auto";
+    double coherence_sigma = -1.0;
+    int subsamples = 0;
     int bands = 0;
     double samples = 5e6, target_error = 0.0, time_budget = 0.0;
     std::uint64_t seed = 1;
@@ -284,7 +286,24 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
         ->capture_default_str();
     cmd->add_option("--res", a.res, "outgoing bins per hemisphere: N or WxH (C5 Eq 11)")
         ->capture_default_str();
-    cmd->add_option("--mode", a.mode, "GS (first interaction only) or GM (all interactions)")
+    cmd->add_option("--mode", a.mode,
+                    "GS or GM: geometric optics, first interaction only or all; WS: the first "
+                    "bounce by scalar diffraction (Kirchhoff, with ray-traced shadowing and "
+                    "masking); WM: WS plus GM's multiple scattering (the thesis' model)")
+        ->capture_default_str();
+    cmd->add_option("--coherence", a.coherence,
+                    "WS/WM: the Gaussian coherence window on the patch: sun (sigma = 50/6 um), "
+                    "none (the whole patch is coherent) or a sigma such as 8.3um")
+        ->capture_default_str();
+    cmd->add_option("--coherence-sigma-um", a.coherence_sigma,
+                    "WS/WM: the window's sigma in um (instead of --coherence)");
+    cmd->add_option("--integrator", a.integrator,
+                    "WS/WM: facet (closed-form phase integral per triangle), mc (the thesis' "
+                    "Monte Carlo) or auto (facet when affordable)")
+        ->capture_default_str();
+    cmd->add_option("--subsamples", a.subsamples,
+                    "WS/WM facet integral: directions per bin axis (0: from the window's "
+                    "angular scale)")
         ->capture_default_str();
     cmd->add_option("--samples", a.samples, "paths per slice (at most; e.g. 5e6)")
         ->capture_default_str();
@@ -307,7 +326,9 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
                     "none (raw) or dssf (scale each slice so reflected + transmitted = 1, as the "
                     "thesis does; the raw values stay in the file)")
         ->capture_default_str();
-    cmd->add_option("--wavelengths", a.wavelengths, "wavelengths (nm, comma-separated)");
+    cmd->add_option("--wavelengths", a.wavelengths,
+                    "wavelengths: a list in nm (450,550,650), FROM:TO:N (N bands' centres), or "
+                    "N alone (N bands over 380-780 nm)");
     cmd->add_option("--bands", a.bands, "N equal bands over 380-780 nm instead of --wavelengths");
     cmd->add_option("--backend", a.backend, "auto, embree or opencl")->capture_default_str();
     cmd->add_option("--device", a.device,
@@ -317,6 +338,38 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
     cmd->add_option("--pictures", a.pictures, "folder for PNG pictures of every slice");
     cmd->add_flag("--json", a.json, "print the result's summary as JSON");
     cmd->add_flag("--quiet", a.quiet, "no progress bar");
+}
+
+// --wavelengths: "450,550,650" (nm), "400:700:8" (the centres of 8 equal bands
+// over 400-700 nm) or "8" (8 bands over 380-780 nm, as --bands); a lone whole
+// number up to 64 is a count, anything larger a wavelength.
+std::vector<double> ParseWavelengths(const std::string& text) {
+    const std::size_t colon = text.find(':');
+    if (colon != std::string::npos) {
+        const std::size_t second = text.find(':', colon + 1);
+        if (second == std::string::npos) {
+            throw ms::InvalidArgument(
+                fmt::format("--wavelengths {}: expected FROM:TO:N, e.g. 400:700:8", text));
+        }
+        const double from = ParseNumber(text.substr(0, colon), "--wavelengths FROM");
+        const double to =
+            ParseNumber(text.substr(colon + 1, second - colon - 1), "--wavelengths TO");
+        const double n = ParseNumber(text.substr(second + 1), "--wavelengths N");
+        if (!(from > 0.0) || !(to > from) || n < 1 || n > 1000 || n != std::floor(n)) {
+            throw ms::InvalidArgument(fmt::format(
+                "--wavelengths {}: need 0 < FROM < TO (nm) and a whole N in 1..1000", text));
+        }
+        std::vector<double> out;
+        for (int k = 0; k < int(n); ++k) out.push_back(from + (to - from) * (k + 0.5) / n);
+        return out;
+    }
+    if (text.find(',') == std::string::npos) {
+        const double v = ParseNumber(text, "--wavelengths");
+        if (v >= 1 && v <= 64 && v == std::floor(v)) {
+            return ms::spectral::SpectralSampling::Uniform(std::size_t(v)).wavelengths_nm();
+        }
+    }
+    return bs::ParseAngleList(text, "--wavelengths");
 }
 
 bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_line) {
@@ -348,8 +401,11 @@ bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_l
     if (!a.wavelengths.empty() && a.bands > 0) {
         throw ms::InvalidArgument("give either --wavelengths or --bands, not both");
     }
-    if (!a.wavelengths.empty())
-        o.wavelengths_nm = bs::ParseAngleList(a.wavelengths, "--wavelengths");
+    if (!a.wavelengths.empty()) o.wavelengths_nm = ParseWavelengths(a.wavelengths);
+    o.wave.coherence_sigma_um =
+        a.coherence_sigma >= 0.0 ? a.coherence_sigma : bs::ParseCoherence(a.coherence);
+    o.wave.integrator = bs::ParseWaveIntegrator(a.integrator);
+    o.wave.direction_subsamples = a.subsamples;
     if (a.bands < 0 || a.bands > 1000) {
         throw ms::InvalidArgument(fmt::format("--bands {}: allowed 1..1000", a.bands));
     }

@@ -13,11 +13,10 @@
 #include <xmmintrin.h>
 
 #include <atomic>
-#include <cstring>
-#include <mutex>
 #include <thread>
 
 #include "backend.h"
+#include "embree_scene.h"
 #include "microscatter/core/error.h"
 
 // Host scene queries for path.h (C linkage-free statics at file scope, where
@@ -58,62 +57,14 @@ static inline int MsIntersect(RTCScene scene, MsVec3 org, MsVec3 dir, float tfar
 namespace microscatter::bsdf::detail {
 namespace {
 
-// Embree reports errors through a callback; the first one is kept and thrown
-// at the call that caused it.
-struct ErrorSink {
-    std::mutex mutex;
-    std::string message;
-};
-
-void OnEmbreeError(void* user, RTCError code, const char* text) {
-    auto* sink = static_cast<ErrorSink*>(user);
-    std::lock_guard<std::mutex> lock(sink->mutex);
-    if (sink->message.empty()) {
-        sink->message = fmt::format("Embree error {}: {}", static_cast<int>(code),
-                                    text != nullptr ? text : "(no message)");
-    }
-}
-
 class EmbreeBackend final : public TraceBackend {
   public:
     EmbreeBackend(const TraceScene& scene, int threads)
         : scene_(scene),
-          threads_(threads > 0 ? threads : int(std::thread::hardware_concurrency())) {
+          threads_(threads > 0 ? threads : int(std::thread::hardware_concurrency())),
+          embree_(*scene.mesh) {
         if (threads_ < 1) threads_ = 1;
-        device_ = rtcNewDevice("");
-        if (device_ == nullptr) {
-            throw RuntimeFailure(fmt::format("Embree: rtcNewDevice failed (error {})",
-                                             static_cast<int>(rtcGetDeviceError(nullptr))));
-        }
-        rtcSetDeviceErrorFunction(device_, OnEmbreeError, &errors_);
-        const microgeom::Mesh& mesh = *scene.mesh;
-        RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-        // Copies (Embree needs its vertex buffer padded past the last vertex,
-        // which the mesh's vector does not promise); a few MB, once.
-        auto* vertices = static_cast<float*>(
-            rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                    3 * sizeof(float), mesh.positions.size()));
-        auto* indices = static_cast<unsigned*>(
-            rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                    3 * sizeof(unsigned), mesh.triangles.size()));
-        if (vertices == nullptr || indices == nullptr) Check("allocating the geometry buffers");
-        std::memcpy(vertices, mesh.positions.data(), mesh.positions.size() * sizeof(float) * 3);
-        std::memcpy(indices, mesh.triangles.data(), mesh.triangles.size() * sizeof(unsigned) * 3);
-        rtcCommitGeometry(geometry);
-        scene_handle_ = rtcNewScene(device_);
-        // Robust: no leaks between adjacent triangles of a closed surface.
-        rtcSetSceneFlags(scene_handle_, RTC_SCENE_FLAG_ROBUST);
-        rtcSetSceneBuildQuality(scene_handle_, RTC_BUILD_QUALITY_HIGH);
-        rtcAttachGeometry(scene_handle_, geometry);
-        rtcReleaseGeometry(geometry);
-        rtcCommitScene(scene_handle_);
-        Check("building the scene");
         arena_.initialize(threads_);
-    }
-
-    ~EmbreeBackend() override {
-        if (scene_handle_ != nullptr) rtcReleaseScene(scene_handle_);
-        if (device_ != nullptr) rtcReleaseDevice(device_);
     }
 
     std::string name() const override { return "embree"; }
@@ -129,7 +80,7 @@ class EmbreeBackend final : public TraceBackend {
         const std::size_t n_weights = static_cast<std::size_t>(params.n_weights);
         const float* normals = scene_.face_normals.data();
         const float* table = fresnel.empty() ? nullptr : fresnel.data();
-        RTCScene scene = scene_handle_;
+        RTCScene scene = embree_.scene();
         std::atomic<std::uint64_t> rays{0};
         // 4096 samples = 64 tiles of 8x8 strata: a coherent region per task.
         constexpr std::size_t kChunk = 4096;
@@ -153,25 +104,14 @@ class EmbreeBackend final : public TraceBackend {
                 },
                 tbb::simple_partitioner());
         });
-        Check("tracing");
+        embree_.Check("tracing");
         return rays.load();
     }
 
   private:
-    void Check(const char* what) {
-        std::lock_guard<std::mutex> lock(errors_.mutex);
-        if (!errors_.message.empty()) {
-            std::string message = fmt::format("{} ({})", errors_.message, what);
-            errors_.message.clear();
-            throw RuntimeFailure(message);
-        }
-    }
-
     const TraceScene& scene_;
     int threads_;
-    ErrorSink errors_;
-    RTCDevice device_ = nullptr;
-    RTCScene scene_handle_ = nullptr;
+    EmbreeScene embree_;
     tbb::task_arena arena_;
 };
 

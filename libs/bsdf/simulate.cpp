@@ -16,6 +16,7 @@
 #include "microscatter/spectral/fresnel.h"
 #include "microscatter/spectral/spectrum.h"
 #include "shading_normals.h"
+#include "wave_internal.h"
 
 namespace microscatter::bsdf {
 namespace {
@@ -177,6 +178,84 @@ int PassGrid(std::uint64_t samples) {
     return std::clamp(side / MS_TILE * MS_TILE, MS_TILE, kMaxGrid);
 }
 
+// Modes WS and WM: the first bounce of every slice by the Kirchhoff
+// integrals (wave.h); WM keeps the paths' indirect term (C5 Eq 19), WS has
+// none. The energy terms take the wave result's reflected and transmitted
+// direct fractions; in WS what the first bounce does not send out (higher
+// orders, masked light) counts as not traced.
+void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
+                   const SimulationOptions& options, BsdfTable& table,
+                   std::vector<std::string>& notes) {
+    const detail::WaveSolver solver(scene, material, options.wave, options.threads);
+    const detail::WavePlan plan = solver.Plan(table.wavelengths_nm, table.grid, options.samples);
+    const double sigma = options.wave.coherence_sigma_um;
+    notes.push_back(fmt::format(
+        "wave optics: first bounce by the Kirchhoff integrals (C5 Eqs 17-18), {}; {}",
+        sigma > 0.0 ? fmt::format("Gaussian coherence window sigma {:.3g} um", sigma)
+                    : std::string("no coherence window (the whole footprint is coherent)"),
+        plan.reason));
+    if (plan.integrator == WaveIntegrator::kFacet) {
+        notes.push_back(fmt::format("wave optics: facet integral, {}x{} directions per bin",
+                                    plan.subsamples, plan.subsamples));
+    } else {
+        notes.push_back(fmt::format(
+            "wave optics: Monte Carlo, {} samples per bin (noise floor about 1/{} of the "
+            "patch's diffraction peak per bin)",
+            plan.updates, plan.updates));
+    }
+    const std::size_t n_lambda = table.wavelengths_nm.size();
+    const bool ws = options.mode == Mode::kWS;
+    double worst_gain = 0.0;
+    for (std::size_t i = 0; i < table.incident.size(); ++i) {
+        const std::uint64_t key = MsMix64(options.seed ^ MsMix64(0x7A5E0F11ull + i));
+        const detail::WaveSlice w =
+            solver.Compute(plan, table.incident[i], table.wavelengths_nm, table.grid, key);
+        for (std::size_t l = 0; l < n_lambda; ++l) {
+            Slice& slice = table.At(i, l);
+            const std::size_t bins = table.grid.bin_count();
+            const double geometric_direct =
+                slice.energy.reflected_direct + slice.energy.transmitted_direct;
+            if (ws) {
+                slice = Slice{};
+                slice.indirect.assign(bins, 0.0f);
+                slice.standard_error.assign(bins, 0.0f);
+                slice.samples = w.evaluations;
+            }
+            slice.incident = table.incident[i];
+            slice.wavelength_nm = table.wavelengths_nm[l];
+            slice.direct.assign(bins, 0.0f);
+            for (std::size_t b = 0; b < bins; ++b) {
+                slice.direct[b] = static_cast<float>(w.f[l][b]);
+                const double se_go = double(slice.standard_error[b]);
+                slice.standard_error[b] = static_cast<float>(
+                    std::sqrt(se_go * se_go + w.standard_error[l][b] * w.standard_error[l][b]));
+            }
+            slice.energy.reflected_direct = w.reflected[l];
+            slice.energy.transmitted_direct = w.transmitted[l];
+            slice.energy_standard_error.reflected_direct = 0.0;
+            slice.energy_standard_error.transmitted_direct = 0.0;
+            if (ws) {
+                slice.energy.not_traced = std::max(0.0, 1.0 - w.reflected[l] - w.transmitted[l]);
+            } else {
+                worst_gain = std::max(
+                    worst_gain, std::abs(w.reflected[l] + w.transmitted[l] - geometric_direct));
+            }
+            slice.rays += w.rays;
+            slice.seconds += w.seconds;
+            const double dssf = slice.energy.dssf();
+            slice.normalisation_factor =
+                options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
+        }
+    }
+    if (!ws) {
+        notes.push_back(fmt::format(
+            "wave optics: the first bounce's energy differs from geometric optics' by up to "
+            "{:.3g} of the incident flux (diffraction into or out of the masked and evanescent "
+            "directions)",
+            worst_gain));
+    }
+}
+
 }  // namespace
 
 namespace detail {
@@ -302,11 +381,19 @@ void ValidateOptions(const SimulationOptions& options) {
                 w));
         }
     }
-    if (options.mode == Mode::kWS || options.mode == Mode::kWM) {
-        throw InvalidArgument(fmt::format(
-            "mode {} (wave optics) is not available yet: this version computes the geometric "
-            "optics modes GS and GM",
-            ModeName(options.mode)));
+    const WaveOptions& wave = options.wave;
+    if (!(wave.coherence_sigma_um >= 0.0) || !std::isfinite(wave.coherence_sigma_um)) {
+        throw InvalidArgument(
+            fmt::format("--coherence-sigma-um {} must be >= 0 (0: the whole patch is coherent)",
+                        wave.coherence_sigma_um));
+    }
+    if (wave.direction_subsamples < 0 || wave.direction_subsamples > 64) {
+        throw InvalidArgument(
+            fmt::format("--subsamples {} is outside 0..64 (0: chosen from the coherence window)",
+                        wave.direction_subsamples));
+    }
+    if (!(wave.facet_budget > 0.0)) {
+        throw InvalidArgument(fmt::format("facet budget {} must be > 0", wave.facet_budget));
     }
 }
 
@@ -341,6 +428,16 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                    const SimulationOptions& options) {
     ValidateOptions(options);
     ValidateGeometry(mesh, options);
+    const bool wave_mode = options.mode == Mode::kWS || options.mode == Mode::kWM;
+    if (wave_mode && material.kind() != MaterialKind::kDielectric) {
+        for (const auto& d : options.incident) {
+            if (d.from_below) {
+                throw InvalidArgument(
+                    fmt::format("mode {}: light from below needs a dielectric (the {} is opaque)",
+                                ModeName(options.mode), material.Describe()));
+            }
+        }
+    }
     const Boundary boundary =
         options.boundary.value_or(mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen);
 
@@ -496,10 +593,10 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
             n_lambda));
     }
 
-    std::vector<MsPathOutcome> outcomes(per_pass);
+    std::vector<MsPathOutcome> outcomes(options.mode == Mode::kWS ? 0 : per_pass);
     const std::size_t total_slices = table.incident.size() * groups.size();
     std::size_t slice_counter = 0;
-    for (std::size_t i = 0; i < table.incident.size(); ++i) {
+    for (std::size_t i = 0; i < table.incident.size() && options.mode != Mode::kWS; ++i) {
         const Direction wi = table.incident[i].ToDirection();
         for (const Group& g : groups) {
             MsSliceParams p{};
@@ -526,7 +623,7 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
             p.periodic = scene.periodic ? 1 : 0;
             p.max_depth = options.max_depth;
             p.max_wraps = options.max_wraps;
-            p.single_bounce = options.mode == Mode::kGS ? 1 : 0;
+            p.single_bounce = options.mode == Mode::kGS ? 1 : 0;  // WM: all bounces
             p.res_w = table.grid.width;
             p.res_h = table.grid.height;
             p.grid = grid;
@@ -577,6 +674,8 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
             ++slice_counter;
         }
     }
+
+    if (wave_mode) AddWaveOptics(scene, material, options, table, notes);
 
     // Warnings the user should see: where the method's assumptions fail.
     double worst_missed = 0.0, worst_depth = 0.0, worst_side = 0.0;

@@ -16,3 +16,4 @@ add_test(NAME bsdfgen_app
 set_tests_properties(bsdfgen_app PROPERTIES LABELS unit TIMEOUT 300)
 microscatter_add_test(NAME bsdf_shading_normals SOURCES shading_normals_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 target_include_directories(test_bsdf_shading_normals PRIVATE ${PROJECT_SOURCE_DIR}/libs/bsdf)
+microscatter_add_test(NAME bsdf_wave SOURCES wave_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)

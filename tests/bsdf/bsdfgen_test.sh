@@ -22,6 +22,18 @@ grep -q '"reflected_direct": 0.5' "$work/info.json" || fail "flat mirror 0.5 not
 grep -q "theta_i = 45" "$work/slice.err" || fail "slice did not pick the nearest direction: $(cat "$work/slice.err")"
 [ -s "$work/slice.png" ] || fail "no slice picture"
 
+# Wave optics: a flat mirror under a 2 um window reflects its R = 0.5 (the
+# facet integral), and the log names the model and the integrator.
+"$tool" run --generate flat:size=8x8 --material mirror:0.5 --mode WS --coherence 1um \
+    --wavelengths 400:600:2 --res 24 --quiet -o "$work/ws.bsdf" >/dev/null 2>"$work/ws.err" ||
+    fail "WS run: $(cat "$work/ws.err")"
+grep -q "Kirchhoff" "$work/ws.err" || fail "WS log does not name the model: $(cat "$work/ws.err")"
+"$tool" info --json "$work/ws.bsdf" >"$work/ws.json"
+grep -q '"wavelength_nm": 450' "$work/ws.json" || fail "400:600:2 did not give 450 and 550 nm"
+grep -q '"reflected_direct": 0.50' "$work/ws.json" ||
+    grep -q '"reflected_direct": 0.49' "$work/ws.json" ||
+    fail "WS flat mirror: $(grep reflected_direct "$work/ws.json")"
+
 # Bad input: exit 1, a message naming the problem, the old output untouched.
 cp "$work/flat.bsdf" "$work/keep.bsdf"
 expect_invalid() {
@@ -41,7 +53,8 @@ expect_invalid "theta 90" --generate flat --theta-i 90
 expect_invalid "--res 0" --generate flat --res 0
 expect_invalid "must be > 0" --generate flat --material dielectric:0
 expect_invalid "unknown material" --generate flat --material glass:1.5
-expect_invalid "not available yet" --generate flat --mode WM
+expect_invalid "--coherence" --generate flat --mode WM --coherence lots
+expect_invalid "FROM:TO:N" --generate flat --mode WS --wavelengths 400:700
 expect_invalid "unknown parameter 'radius'" --generate flat:radius=2
 expect_invalid "does not tile" --geometry "$work/square.obj" --boundary periodic
 expect_invalid "orientation" --geometry "$work/flipped.obj"

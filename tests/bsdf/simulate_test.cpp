@@ -304,6 +304,7 @@ TEST(Simulate, RejectsBadInputBeforeWork) {
                  microscatter::InvalidArgument);
     o.boundary.reset();
     o.mode = bs::Mode::kWM;
+    o.wave.coherence_sigma_um = -1.0;
     EXPECT_THROW(bs::Simulate(flat, dielectric, o), microscatter::InvalidArgument);
 }
 

@@ -27,6 +27,7 @@
 #include "microscatter/bsdf/directions.h"
 #include "microscatter/bsdf/material.h"
 #include "microscatter/bsdf/table.h"
+#include "microscatter/bsdf/wave.h"
 #include "microscatter/microgeom/mesh.h"
 
 namespace microscatter::bsdf {
@@ -71,6 +72,8 @@ struct SimulationOptions {
     // does not tile is an InvalidArgument.
     std::optional<Boundary> boundary;
     Normalisation normalisation = Normalisation::kNone;
+    // Modes WS and WM: the first bounce by scalar diffraction (wave.h).
+    WaveOptions wave;
     BackendKind backend = BackendKind::kAuto;
     std::string opencl_device;  // see ListOpenClDevices
     int threads = 0;            // Embree: 0 = all hardware threads
@@ -89,8 +92,9 @@ void ValidateOptions(const SimulationOptions& options);
 // and the defect.
 void ValidateGeometry(const microgeom::Mesh& mesh, const SimulationOptions& options);
 
-// Computes every slice. Modes WS and WM are the wave-optics issue's: until
-// then InvalidArgument saying so. RuntimeFailure if the backend fails.
+// Computes every slice. GS and GM trace paths; WS replaces the first bounce
+// by the Kirchhoff integrals of wave.h (no path tracing); WM adds to it the
+// paths' indirect term (C5 Eq 19). RuntimeFailure if the backend fails.
 BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                    const SimulationOptions& options);
 

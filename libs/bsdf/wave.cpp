@@ -1,0 +1,1069 @@
+// Wave optics for the first bounce: the facet (physical-optics) integral and
+// the thesis' Monte Carlo estimator of the Kirchhoff integrals, see
+// include/microscatter/bsdf/wave.h for the model and its normalisation.
+#include <embree3/rtcore.h>
+#include <fmt/format.h>
+#include <pmmintrin.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstring>
+#include <thread>
+#include <unordered_map>
+
+#include "embree_scene.h"
+#include "microscatter/core/error.h"
+#include "microscatter/core/strings.h"
+#include "microscatter/spectral/fresnel.h"
+#include "wave_internal.h"
+
+// path.h's random numbers (MsUniform, MsSampleKey), so the Monte Carlo
+// estimator draws from the same counter-based streams as the path tracer.
+#include "kernels/path_host.h"
+
+namespace microscatter::bsdf {
+
+using cd = std::complex<double>;
+
+std::string_view WaveIntegratorName(WaveIntegrator integrator) {
+    switch (integrator) {
+        case WaveIntegrator::kAuto:
+            return "auto";
+        case WaveIntegrator::kFacet:
+            return "facet";
+        case WaveIntegrator::kMonteCarlo:
+            return "mc";
+    }
+    return "?";
+}
+
+WaveIntegrator ParseWaveIntegrator(std::string_view name) {
+    const std::string lower = ToLower(name);
+    for (WaveIntegrator k :
+         {WaveIntegrator::kAuto, WaveIntegrator::kFacet, WaveIntegrator::kMonteCarlo}) {
+        if (lower == WaveIntegratorName(k)) return k;
+    }
+    throw InvalidArgument(
+        fmt::format("unknown wave integrator '{}': allowed auto, facet, mc", name));
+}
+
+double ParseCoherence(std::string_view text) {
+    const std::string lower = ToLower(text);
+    if (lower == "sun") return kSunCoherenceSigmaUm;
+    if (lower == "none") return 0.0;
+    std::string number = lower;
+    if (number.size() > 2 && number.compare(number.size() - 2, 2, "um") == 0) {
+        number.resize(number.size() - 2);
+    }
+    char* end = nullptr;
+    const double value = std::strtod(number.c_str(), &end);
+    if (number.empty() || end != number.c_str() + number.size() || !(value > 0.0) ||
+        !std::isfinite(value)) {
+        throw InvalidArgument(fmt::format(
+            "--coherence '{}': expected sun, none or a window sigma such as 8.3um", text));
+    }
+    return value;
+}
+
+namespace {
+
+// E(γ) = ∫_0^1 e^{iγu} du = (e^{iγ} − 1)/(iγ) for complex γ, series below
+// |γ| = 1e-3 (there the closed form loses digits; the terms kept reach 1e-13).
+cd PhaseSegment(cd g, cd eg) {
+    if (std::norm(g) < 1e-6) {
+        const cd ig(-g.imag(), g.real());  // iγ
+        return 1.0 + ig / 2.0 + ig * ig / 6.0 + ig * ig * ig / 24.0;
+    }
+    return (eg - 1.0) / cd(-g.imag(), g.real());
+}
+
+}  // namespace
+
+std::complex<double> TrianglePhaseIntegral(std::complex<double> alpha, std::complex<double> beta) {
+    // Symmetric in α and β: order them so |β| ≥ |α|; then |β| ≥ |α − β|/2 and
+    // J = (e^{iβ} E(α − β) − E(α)) / (iβ) divides by the largest of the three.
+    if (std::norm(alpha) > std::norm(beta)) std::swap(alpha, beta);
+    const cd i(0.0, 1.0);
+    if (std::norm(beta) < 1e-6) {
+        // All small: Σ_n i^n h_n(α, β)/(n + 2)!, h_n the complete homogeneous
+        // polynomial (∫ u^a v^b over the simplex = a! b!/(a + b + 2)!).
+        const cd h1 = alpha + beta;
+        const cd h2 = alpha * alpha + alpha * beta + beta * beta;
+        const cd h3 = h1 * (alpha * alpha + beta * beta);
+        return 0.5 + i * h1 / 6.0 - h2 / 24.0 - i * h3 / 120.0;
+    }
+    const cd ea = std::exp(i * alpha);
+    const cd eb = std::exp(i * beta);
+    return (eb * PhaseSegment(alpha - beta, std::exp(i * (alpha - beta))) -
+            PhaseSegment(alpha, ea)) /
+           (i * beta);
+}
+
+namespace detail {
+namespace {
+
+// c = a/b without the inf/NaN handling of the library's complex division
+// (b is never zero or infinite here).
+inline cd Divide(cd a, cd b) {
+    const double d = 1.0 / (b.real() * b.real() + b.imag() * b.imag());
+    return cd((a.real() * b.real() + a.imag() * b.imag()) * d,
+              (a.imag() * b.real() - a.real() * b.imag()) * d);
+}
+inline cd TimesI(cd a) { return cd(-a.imag(), a.real()); }
+
+// TrianglePhaseIntegral(α + i·g1, β + i·g2) for the hot loop of the facet
+// integral, given the envelopes e1 = e^{−g1}, e2 = e^{−g2} and the unit
+// phasors ua = e^{iα}, ub = e^{iβ} (from the vertices' phases): no sincos, no
+// complex exp, magnitudes compared squared. Same branches and series.
+cd FacetPhaseIntegral(double alpha, double beta, double g1, double g2, double e1, double e2, cd ua,
+                      cd ub) {
+    cd a(alpha, g1), b(beta, g2);
+    if (std::norm(a) > std::norm(b)) {
+        std::swap(a, b);
+        std::swap(e1, e2);
+        std::swap(ua, ub);
+    }
+    if (std::norm(b) < 1e-6) return TrianglePhaseIntegral(a, b);
+    const cd ea = e1 * ua, eb = e2 * ub;
+    // e^{i(a − b)} = e^{ia}·e^{−ib}: unit parts multiply, envelopes divide.
+    const cd eab = (e1 / e2) * (ua * std::conj(ub));
+    auto segment = [](cd g, cd eg) {
+        if (std::norm(g) < 1e-6) {
+            const cd ig = TimesI(g);
+            return 1.0 + ig / 2.0 + ig * ig / 6.0 + ig * ig * ig / 24.0;
+        }
+        return Divide(eg - 1.0, TimesI(g));
+    };
+    return Divide(eb * segment(a - b, eab) - segment(a, ea), TimesI(b));
+}
+
+using Clock = std::chrono::steady_clock;
+
+// Facets lit at cos_i below this count as unlit: a wall parallel to the light
+// (cos_i = 0 but for the rounding of its normal) would otherwise radiate the
+// Neumann (p) part of Kirchhoff's amplitude, −(1 + r_p)·(m·ωo)/2, which does
+// not vanish at grazing incidence.
+constexpr double kGrazing = 1e-6;
+
+struct V3 {
+    double x = 0, y = 0, z = 0;
+};
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator*(V3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+double Dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 Cross(V3 a, V3 b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+V3 ToV3(const microgeom::Vec3f& p) { return {double(p.x), double(p.y), double(p.z)}; }
+
+// Amplitude coefficients at a facet's own angle of incidence (cos_i), light
+// from the medium of index n1 onto n2, per polarisation: the complex
+// reflection coefficients r_s and r_p (Hecht's convention: at normal
+// incidence r_p = −r_s, and a perfect conductor has r_s = −1, r_p = +1, the
+// Dirichlet and Neumann conditions of scalar theory), the power
+// transmittances and cos_t of the refracted ray (0 past the critical angle).
+struct FacetFresnel {
+    cd r_s, r_p;
+    double t_s = 0.0, t_p = 0.0;
+    double cos_t = 1.0;
+};
+
+// Per wavelength: the media and a table of FacetFresnel over cos_i in [0, 1]
+// (linear between entries; the Monte Carlo estimator's hits look it up).
+struct Band {
+    double lambda_um = 0.55;
+    double k0 = 0.0;  // 2π/λ, rad/µm
+    double n1 = 1.0;  // incident medium
+    double n2 = 1.0;  // transmitted medium (real part; dielectric only)
+    bool transmits = false;
+    std::vector<FacetFresnel> table;
+};
+constexpr int kFresnelEntries = 1024;
+
+FacetFresnel EvaluateFresnel(const Material& material, double cos_i, double n1, cd n2,
+                             bool transmits) {
+    FacetFresnel out;
+    cos_i = std::clamp(cos_i, 0.0, 1.0);
+    if (material.kind() == MaterialKind::kMirror) {
+        const double r = std::sqrt(material.mirror_reflectance());
+        out.r_s = -r;
+        out.r_p = r;
+        return out;
+    }
+    const spectral::FresnelAmplitudes amp = spectral::FresnelAmplitude(cos_i, n1, n2);
+    out.r_s = amp.r_s;
+    out.r_p = amp.r_p;
+    if (transmits) {
+        const spectral::FresnelPower power =
+            spectral::FresnelReflectanceTransmittance(cos_i, n1, n2);
+        const double sin2_t = (1.0 - cos_i * cos_i) * (n1 * n1) / std::norm(n2);
+        out.cos_t = sin2_t >= 1.0 ? 0.0 : std::sqrt(1.0 - sin2_t);
+        if (out.cos_t > 0.0) {
+            out.t_s = std::max(0.0, power.transmittance_s);
+            out.t_p = std::max(0.0, power.transmittance_p);
+        }
+    }
+    return out;
+}
+
+FacetFresnel LookUp(const std::vector<FacetFresnel>& table, double cos_i) {
+    const double x = std::clamp(cos_i, 0.0, 1.0) * (kFresnelEntries - 1);
+    const int k = std::min(int(x), kFresnelEntries - 2);
+    const double f = x - k;
+    const FacetFresnel& a = table[std::size_t(k)];
+    const FacetFresnel& b = table[std::size_t(k) + 1];
+    return {a.r_s + (b.r_s - a.r_s) * f, a.r_p + (b.r_p - a.r_p) * f, a.t_s + (b.t_s - a.t_s) * f,
+            a.t_p + (b.t_p - a.t_p) * f, a.cos_t + (b.cos_t - a.cos_t) * f};
+}
+
+// The amplitudes a of wave.h, s and p, for reflection (observer on the
+// incident side) or transmission, for a facet of normal m (toward the light)
+// with cos_i = m·ωi and mo = m·ωo.
+struct Amplitudes {
+    cd s, p;
+};
+Amplitudes Amplitude(bool reflection, const FacetFresnel& fr, double cos_i, double mo) {
+    if (reflection) {
+        return {0.5 * ((1.0 - fr.r_s) * cos_i - (1.0 + fr.r_s) * mo),
+                0.5 * ((1.0 - fr.r_p) * cos_i - (1.0 + fr.r_p) * mo)};
+    }
+    if (fr.cos_t <= 0.0) return {0.0, 0.0};
+    const double obliquity = std::sqrt(cos_i / fr.cos_t) * 0.5 * (fr.cos_t - mo);
+    return {std::sqrt(fr.t_s) * obliquity, std::sqrt(fr.t_p) * obliquity};
+}
+
+}  // namespace
+
+struct WaveSolver::Impl {
+    const TraceScene& scene;
+    const Material& material;
+    WaveOptions options;
+    int threads;
+    mutable EmbreeScene embree;
+    mutable tbb::task_arena arena;
+    double center_x = 0.0, center_y = 0.0;  // the window's centre (footprint centre)
+    double tile_w = 0.0, tile_h = 0.0;
+
+    Impl(const TraceScene& s, const Material& m, const WaveOptions& o, int t)
+        : scene(s), material(m), options(o), threads(t), embree(*s.mesh) {
+        arena.initialize(threads);
+        center_x = 0.5 * (double(s.footprint[0]) + double(s.footprint[2]));
+        center_y = 0.5 * (double(s.footprint[1]) + double(s.footprint[3]));
+        tile_w = double(s.footprint[2]) - double(s.footprint[0]);
+        tile_h = double(s.footprint[3]) - double(s.footprint[1]);
+        // A patch whose every face normal points up is a graph z = h(x, y)
+        // (its boundary projects onto the footprint's); its Lipschitz
+        // constant is the largest |∇h| = |n_xy|/n_z.
+        heightfield = true;
+        for (std::size_t tri = 0; tri < s.mesh->triangle_count() && heightfield; ++tri) {
+            const V3 n = FaceNormal(tri);
+            if (!(n.z > 1e-6)) {
+                heightfield = false;
+                break;
+            }
+            max_slope = std::max(max_slope, std::hypot(n.x, n.y) / n.z);
+        }
+    }
+
+    bool heightfield = false;
+    double max_slope = 0.0;
+
+    double Sigma() const { return options.coherence_sigma_um; }
+
+    double Window(double x, double y) const {
+        const double s = Sigma();
+        if (s <= 0.0) return 1.0;
+        const double dx = x - center_x, dy = y - center_y;
+        return std::exp(-(dx * dx + dy * dy) / (2.0 * s * s));
+    }
+
+    // ∫ w² over the illuminated plane: the tile's copies when periodic, the
+    // footprint when open.
+    double WindowPower() const {
+        const double s = Sigma();
+        if (s <= 0.0) return tile_w * tile_h;
+        if (scene.periodic) return M_PI * s * s;
+        // ∫_{x0}^{x1} e^{−(x−c)²/σ²} dx = (σ√π/2)(erf((x1−c)/σ) − erf((x0−c)/σ)).
+        auto axis = [&](double half) { return s * std::sqrt(M_PI) * std::erf(half / s); };
+        return axis(0.5 * tile_w) * axis(0.5 * tile_h);
+    }
+
+    // ∫ w over the plane the Monte Carlo samples are drawn from (its
+    // normalising constant).
+    double WindowMass() const {
+        const double s = Sigma();
+        return s <= 0.0 ? tile_w * tile_h : 2.0 * M_PI * s * s;
+    }
+
+    // Whether a ray leaves the slab (through its top or bottom) without
+    // meeting the surface; wraps at the tile's sides when periodic, and an
+    // open patch has nothing beyond its sides.
+    bool Unoccluded(V3 org, V3 dir, std::uint64_t& rays) const {
+        // From a point of a graph with |∇h| ≤ s, a ray rising (or falling)
+        // more steeply than s never meets the graph again: no ray needed.
+        if (heightfield && std::abs(dir.z) > max_slope * (1.0 + 1e-9) * std::hypot(dir.x, dir.y)) {
+            return true;
+        }
+        for (int wraps = 0; wraps <= 64; ++wraps) {
+            int face = 4;
+            double best = 1e300;
+            const double o[3] = {org.x, org.y, org.z};
+            const double d[3] = {dir.x, dir.y, dir.z};
+            for (int a = 0; a < 3; ++a) {
+                if (d[a] == 0.0) continue;
+                const double bound = d[a] > 0.0 ? scene.box_max[a] : scene.box_min[a];
+                const double t = (bound - o[a]) / d[a];
+                if (t < best) {
+                    best = t;
+                    face = 2 * a + (d[a] > 0.0 ? 1 : 0);
+                }
+            }
+            if (best > 0.0) {
+                RTCIntersectContext context;
+                rtcInitIntersectContext(&context);
+                RTCRay ray;
+                ray.org_x = float(org.x);
+                ray.org_y = float(org.y);
+                ray.org_z = float(org.z);
+                ray.dir_x = float(dir.x);
+                ray.dir_y = float(dir.y);
+                ray.dir_z = float(dir.z);
+                ray.tnear = 0.0f;
+                ray.tfar = float(best);
+                ray.time = 0.0f;
+                ray.mask = 0xFFFFFFFFu;
+                ray.id = 0;
+                ray.flags = 0;
+                rtcOccluded1(embree.scene(), &context, &ray);
+                ++rays;
+                if (ray.tfar < 0.0f) return false;  // Embree marks a hit with -inf
+            }
+            if (face / 2 == 2 || !scene.periodic) return true;
+            org = org + dir * std::max(best, 0.0);
+            if (face == 0) org.x = scene.box_max[0];
+            if (face == 1) org.x = scene.box_min[0];
+            if (face == 2) org.y = scene.box_max[1];
+            if (face == 3) org.y = scene.box_min[1];
+        }
+        return false;  // too many wraps: a grazing ray that stays in the slab
+    }
+
+    // First hit of a ray entering the slab at lateral (x, y) along dir, with
+    // the hit's position unwrapped (continuous across tile copies).
+    struct Hit {
+        bool hit = false;
+        V3 position;
+        unsigned prim = 0;
+    };
+    Hit FirstHit(double x, double y, V3 dir, std::uint64_t& rays) const {
+        Hit h;
+        double shift_x = 0.0, shift_y = 0.0;
+        if (scene.periodic) {
+            const double fx = std::floor((x - scene.footprint[0]) / tile_w);
+            const double fy = std::floor((y - scene.footprint[1]) / tile_h);
+            shift_x = fx * tile_w;
+            shift_y = fy * tile_h;
+        } else if (x < scene.footprint[0] || x > scene.footprint[2] || y < scene.footprint[1] ||
+                   y > scene.footprint[3]) {
+            return h;
+        }
+        V3 org{x - shift_x, y - shift_y, dir.z < 0.0 ? scene.box_max[2] : scene.box_min[2]};
+        for (int wraps = 0; wraps <= 64; ++wraps) {
+            int face = 4;
+            double best = 1e300;
+            const double o[3] = {org.x, org.y, org.z};
+            const double d[3] = {dir.x, dir.y, dir.z};
+            for (int a = 0; a < 3; ++a) {
+                if (d[a] == 0.0) continue;
+                const double bound = d[a] > 0.0 ? scene.box_max[a] : scene.box_min[a];
+                const double t = (bound - o[a]) / d[a];
+                if (t < best) {
+                    best = t;
+                    face = 2 * a + (d[a] > 0.0 ? 1 : 0);
+                }
+            }
+            RTCIntersectContext context;
+            rtcInitIntersectContext(&context);
+            RTCRayHit rh;
+            rh.ray.org_x = float(org.x);
+            rh.ray.org_y = float(org.y);
+            rh.ray.org_z = float(org.z);
+            rh.ray.dir_x = float(dir.x);
+            rh.ray.dir_y = float(dir.y);
+            rh.ray.dir_z = float(dir.z);
+            rh.ray.tnear = 0.0f;
+            rh.ray.tfar = float(std::max(best, 0.0));
+            rh.ray.time = 0.0f;
+            rh.ray.mask = 0xFFFFFFFFu;
+            rh.ray.id = 0;
+            rh.ray.flags = 0;
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(embree.scene(), &context, &rh);
+            ++rays;
+            if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+                h.hit = true;
+                h.prim = rh.hit.primID;
+                h.position = org + dir * double(rh.ray.tfar);
+                h.position.x += shift_x;
+                h.position.y += shift_y;
+                return h;
+            }
+            if (face / 2 == 2 || !scene.periodic) return h;
+            org = org + dir * std::max(best, 0.0);
+            if (face == 0) org.x = scene.box_max[0], shift_x -= tile_w;
+            if (face == 1) org.x = scene.box_min[0], shift_x += tile_w;
+            if (face == 2) org.y = scene.box_max[1], shift_y -= tile_h;
+            if (face == 3) org.y = scene.box_min[1], shift_y += tile_h;
+        }
+        return h;
+    }
+
+    // Unit face normal of a triangle (toward the incident medium outside).
+    V3 FaceNormal(std::size_t t) const {
+        const std::size_t stride = scene.smooth ? 12 : 3;
+        const float* n = scene.face_normals.data() + stride * t;
+        return {double(n[0]), double(n[1]), double(n[2])};
+    }
+
+    std::vector<Band> Bands(const std::vector<double>& wavelengths_nm, bool from_below) const {
+        std::vector<Band> bands;
+        for (double nm : wavelengths_nm) {
+            Band b;
+            b.lambda_um = nm * 1e-3;
+            b.k0 = 2.0 * M_PI / b.lambda_um;
+            const double outside = material.OutsideIndex(nm);
+            const cd inside = material.InsideIndex(nm);
+            b.transmits = material.kind() == MaterialKind::kDielectric;
+            b.n1 = from_below ? inside.real() : outside;
+            b.n2 = from_below ? outside : inside.real();
+            const cd n2c = from_below ? cd(outside, 0.0) : inside;
+            b.table.resize(kFresnelEntries);
+            for (int k = 0; k < kFresnelEntries; ++k) {
+                b.table[std::size_t(k)] = EvaluateFresnel(
+                    material, double(k) / (kFresnelEntries - 1), b.n1, n2c, b.transmits);
+            }
+            bands.push_back(std::move(b));
+        }
+        return bands;
+    }
+
+    // The window on a facet of an open patch, linearised about its centroid,
+    // w(x) ≈ w(c)·exp(−g·(x − c)), g = (c − centre)/σ², whose envelope
+    // across the facet enters the phase integral as an imaginary part (ge1 =
+    // g·e1, ge2 = g·e2); envelope = w(c)·exp(g·(c − a))·exp(−⟨|x − c|²⟩/(2σ²)),
+    // the last factor the mean of the quadratic term the linearisation drops.
+    struct Copy {
+        double dx = 0.0, dy = 0.0, envelope = 1.0, ge1 = 0.0, ge2 = 0.0;
+        double exp1 = 1.0, exp2 = 1.0;  // e^{−ge1}, e^{−ge2}
+    };
+
+    // A flat piece of the surface for the facet integral: a triangle, or a
+    // part of one split so that the window is nearly linear across it.
+    struct Facet {
+        V3 a, e1, e2, m, centroid;  // corner, edges, face normal (outside), centroid
+        V3 b, c;                    // the other corners (a + e1, a + e2 before rounding)
+        double area2 = 0.0, cos_i = 0.0;
+        std::uint32_t va = 0, vb = 0, vc = 0;  // corners in the slice's vertex list
+        Copy window;
+    };
+    // Largest lateral edge a facet may have: half the window's σ. The
+    // dropped quadratic term's mean is kept; what varies about it across a
+    // facet is below 0.01, and leaves an energy excess of about 3e-4 (1.3e-3
+    // at a full σ, measured on a flat mirror against the Gaussian beam's
+    // closed form: tests/bsdf/wave_test.cpp).
+    double MaxEdge() const { return Sigma() > 0.0 && !Lattice() ? 0.5 * Sigma() : 0.0; }
+
+    // Calls fn(facet) for every facet of the mesh (a, e1, e2, m, centroid,
+    // area2 set), splitting triangles until their lateral edges are at most
+    // MaxEdge().
+    template <typename Fn>
+    void ForEachFacet(Fn&& fn) const {
+        const microgeom::Mesh& mesh = *scene.mesh;
+        const double h = MaxEdge();
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+            const auto& tri = mesh.triangles[t];
+            const V3 n = FaceNormal(t);
+            Split(ToV3(mesh.positions[tri[0]]), ToV3(mesh.positions[tri[1]]),
+                  ToV3(mesh.positions[tri[2]]), n, h, 0, fn);
+        }
+    }
+    template <typename Fn>
+    static void Split(V3 p0, V3 p1, V3 p2, V3 n, double h, int depth, Fn&& fn) {
+        // Bisect the longest lateral edge (long thin triangles become a row
+        // of pieces, not 4^k slivers), keeping the corners' order (and so the
+        // orientation).
+        auto lateral = [](V3 a, V3 b) { return std::hypot(a.x - b.x, a.y - b.y); };
+        const double l01 = lateral(p0, p1), l12 = lateral(p1, p2), l20 = lateral(p2, p0);
+        if (h > 0.0 && depth < 24 && std::max({l01, l12, l20}) > h) {
+            if (l01 >= l12 && l01 >= l20) {
+                const V3 m = (p0 + p1) * 0.5;
+                Split(p0, m, p2, n, h, depth + 1, fn);
+                Split(m, p1, p2, n, h, depth + 1, fn);
+            } else if (l12 >= l20) {
+                const V3 m = (p1 + p2) * 0.5;
+                Split(p0, p1, m, n, h, depth + 1, fn);
+                Split(p0, m, p2, n, h, depth + 1, fn);
+            } else {
+                const V3 m = (p2 + p0) * 0.5;
+                Split(p0, p1, m, n, h, depth + 1, fn);
+                Split(m, p1, p2, n, h, depth + 1, fn);
+            }
+            return;
+        }
+        Facet f;
+        f.a = p0;
+        f.b = p1;
+        f.c = p2;
+        f.e1 = p1 - p0;
+        f.e2 = p2 - p0;
+        const V3 c = Cross(f.e1, f.e2);
+        f.area2 = std::sqrt(Dot(c, c));
+        if (!(f.area2 > 0.0)) return;
+        f.m = n;
+        f.centroid = (p0 + p1 + p2) * (1.0 / 3.0);
+        fn(f);
+    }
+    std::size_t FacetCount() const {
+        std::size_t count = 0;
+        ForEachFacet([&](const Facet&) { ++count; });
+        return count;
+    }
+
+    // Whether the window spans copies of a periodic tile: then the integral
+    // over the plane is a sum over the tile's reciprocal lattice (Poisson),
+    // see the facet loop.
+    bool Lattice() const { return scene.periodic && Sigma() > 0.0; }
+
+    // The window on a facet of an open patch (or none): linearised about the
+    // centroid, see Copy. False when the window is negligible there (w ≤ 1e-4).
+    bool WindowOn(const Facet& f, Copy& cp) const {
+        const double sigma = Sigma();
+        cp = Copy{};
+        if (sigma <= 0.0 || Lattice()) return true;
+        const double w = Window(f.centroid.x, f.centroid.y);
+        if (w <= 1e-4) return false;
+        // ⟨|x − c|²⟩ over a triangle = (|e1|² + |e2|² + |e1 − e2|²)/36 (lateral).
+        auto lat2 = [](V3 v) { return v.x * v.x + v.y * v.y; };
+        const double spread = (lat2(f.e1) + lat2(f.e2) + lat2(f.e1 - f.e2)) / 36.0;
+        const double gx = (f.centroid.x - center_x) / (sigma * sigma);
+        const double gy = (f.centroid.y - center_y) / (sigma * sigma);
+        cp.ge1 = gx * f.e1.x + gy * f.e1.y;
+        cp.ge2 = gx * f.e2.x + gy * f.e2.y;
+        const V3 ca = f.centroid - f.a;
+        cp.envelope = w * std::exp(gx * ca.x + gy * ca.y - spread / (2.0 * sigma * sigma));
+        cp.exp1 = std::exp(-cp.ge1);
+        cp.exp2 = std::exp(-cp.ge2);
+        return true;
+    }
+
+    // Finest angular scale of |I|² in direction cosines (the spacing that
+    // resolves a diffraction peak), and the number of directions per bin axis.
+    int AutoSubsamples(const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid) const {
+        double n_max = 1.0;
+        for (double nm : wavelengths_nm) {
+            n_max = std::max({n_max, material.OutsideIndex(nm),
+                              material.kind() == MaterialKind::kDielectric
+                                  ? material.InsideIndex(nm).real()
+                                  : 1.0});
+        }
+        const double lambda = wavelengths_nm.front() * 1e-3 / n_max;
+        const double length = std::max(tile_w, tile_h);
+        double spacing;
+        const double s = Sigma();
+        if (s > 0.0 && (scene.periodic || 6.0 * s < std::min(tile_w, tile_h))) {
+            // A Gaussian window makes each peak a Gaussian of standard deviation
+            // λ/(2√2 π σ) in direction cosines; sampled at 1.25 of it, the sum
+            // over bins integrates the peak to ~1e-5 (the Poisson summation
+            // error 2·exp(−2π²/1.25²)).
+            spacing = 1.25 * lambda / (2.0 * std::sqrt(2.0) * M_PI * s);
+        } else {
+            // The footprint's sinc: half its main lobe λ/L.
+            spacing = 0.5 * lambda / length;
+        }
+        const double bin = 2.0 / std::min(grid.width, grid.height);
+        return std::clamp(int(std::ceil(bin / spacing)), 1, 8);
+    }
+};
+
+WaveSolver::WaveSolver(const TraceScene& scene, const Material& material,
+                       const WaveOptions& options, int threads)
+    : impl_(std::make_unique<Impl>(
+          scene, material, options,
+          threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency())))) {}
+
+WaveSolver::~WaveSolver() = default;
+
+double WaveSolver::WindowPower() const { return impl_->WindowPower(); }
+
+namespace {
+
+// The directions of a bin: n×n points on a regular lattice inside the pixel
+// (direction cosines), and the bins the slice needs.
+struct BinSet {
+    std::vector<std::size_t> bins;
+};
+
+BinSet ActiveBins(const OutgoingGrid& grid, bool upper, bool lower) {
+    BinSet set;
+    const std::size_t per = grid.bins_per_hemisphere();
+    for (std::size_t b = 0; b < grid.bin_count(); ++b) {
+        const bool is_upper = b < per;
+        if ((is_upper && !upper) || (!is_upper && !lower)) continue;
+        // A bin counts when any part of it lies inside the unit disk.
+        const std::size_t local = b % per;
+        const int i = int(local % std::size_t(grid.width));
+        const int j = int(local / std::size_t(grid.width));
+        const double x0 = -1.0 + 2.0 * i / grid.width, x1 = -1.0 + 2.0 * (i + 1) / grid.width;
+        const double y1 = 1.0 - 2.0 * j / grid.height, y0 = 1.0 - 2.0 * (j + 1) / grid.height;
+        const double nx = std::clamp(0.0, x0, x1), ny = std::clamp(0.0, y0, y1);
+        if (nx * nx + ny * ny < 1.0) set.bins.push_back(b);
+    }
+    return set;
+}
+
+// Lower-left corner and size of a bin in direction cosines, and its hemisphere sign.
+struct BinBox {
+    double x0, y0, dx, dy, zsign;
+};
+BinBox BoxOf(const OutgoingGrid& grid, std::size_t b) {
+    const std::size_t per = grid.bins_per_hemisphere();
+    const std::size_t local = b % per;
+    const int i = int(local % std::size_t(grid.width));
+    const int j = int(local / std::size_t(grid.width));
+    return {-1.0 + 2.0 * i / grid.width, 1.0 - 2.0 * (j + 1) / grid.height, 2.0 / grid.width,
+            2.0 / grid.height, b < per ? 1.0 : -1.0};
+}
+
+// Direction with direction cosines (x, y) in a hemisphere; false outside the disk.
+bool FromCosines(double x, double y, double zsign, V3& d) {
+    const double r2 = x * x + y * y;
+    if (r2 >= 1.0) return false;
+    d = {x, y, zsign * std::sqrt(1.0 - r2)};
+    return true;
+}
+
+}  // namespace
+
+WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
+                          std::uint64_t samples) const {
+    const Impl& s = *impl_;
+    WavePlan plan;
+    const bool transmits = s.material.kind() == MaterialKind::kDielectric;
+    const double bins = double(ActiveBins(grid, true, transmits).bins.size()) / (transmits ? 1 : 2);
+    plan.subsamples = s.options.direction_subsamples > 0 ? s.options.direction_subsamples
+                                                         : s.AutoSubsamples(wavelengths_nm, grid);
+    // A periodic tile under a window: the reciprocal-lattice orders within
+    // the window's spectral reach 4.3/σ of each direction (one tile integral each).
+    double orders = 1.0;
+    if (s.Lattice()) {
+        const double reach = 4.3 / s.Sigma();
+        orders = std::max(1.0, M_PI * reach * reach * s.tile_w * s.tile_h / (4.0 * M_PI * M_PI));
+    }
+    const double facet_cost = double(s.FacetCount()) * orders * bins * (transmits ? 2.0 : 1.0) *
+                              plan.subsamples * plan.subsamples * double(wavelengths_nm.size());
+    const double active = std::max(1.0, bins * (transmits ? 2.0 : 1.0));
+    plan.updates = std::max<std::uint64_t>(1, std::uint64_t(double(samples) / active));
+    switch (s.options.integrator) {
+        case WaveIntegrator::kFacet:
+            plan.integrator = WaveIntegrator::kFacet;
+            plan.reason = "facet (asked for)";
+            break;
+        case WaveIntegrator::kMonteCarlo:
+            plan.integrator = WaveIntegrator::kMonteCarlo;
+            plan.reason = "mc (asked for)";
+            break;
+        case WaveIntegrator::kAuto:
+            if (facet_cost <= s.options.facet_budget) {
+                plan.integrator = WaveIntegrator::kFacet;
+                plan.reason = fmt::format(
+                    "facet: {:.3g} phase evaluations, within the budget of {:.3g}; exact for the "
+                    "triangles, no Monte Carlo noise",
+                    facet_cost, s.options.facet_budget);
+            } else {
+                plan.integrator = WaveIntegrator::kMonteCarlo;
+                plan.reason = fmt::format(
+                    "mc: the facet integral would take {:.3g} phase evaluations (budget {:.3g})",
+                    facet_cost, s.options.facet_budget);
+            }
+            break;
+    }
+    plan.cost = plan.integrator == WaveIntegrator::kFacet ? facet_cost : double(samples);
+    return plan;
+}
+
+WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& incident,
+                              const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
+                              std::uint64_t key) const {
+    const Impl& s = *impl_;
+    const auto start = Clock::now();
+    const Direction wd = incident.ToDirection();
+    const V3 wi{wd.x, wd.y, wd.z};
+    const bool from_below = incident.from_below;
+    const double cos_theta_i = std::abs(wi.z);
+    const std::vector<Band> bands = s.Bands(wavelengths_nm, from_below);
+    const std::size_t n_lambda = bands.size();
+    const bool transmits = bands.front().transmits;
+    // The reflection hemisphere is the light's; transmission the other.
+    const bool upper_refl = !from_below;
+    const BinSet active = ActiveBins(grid, upper_refl || transmits, !upper_refl || transmits);
+    const double w2 = s.WindowPower();
+    const double eps = double(s.scene.eps);
+
+    WaveSlice out;
+    out.f.assign(n_lambda, std::vector<double>(grid.bin_count(), 0.0));
+    out.standard_error.assign(n_lambda, std::vector<double>(grid.bin_count(), 0.0));
+    out.reflected.assign(n_lambda, 0.0);
+    out.transmitted.assign(n_lambda, 0.0);
+    std::atomic<std::uint64_t> rays{0}, evaluations{0};
+
+    // f = n_o² |I|² / (λ² W2 cosθi |cosθo|).
+    auto scale = [&](const Band& b, bool reflection, double cos_o) {
+        const double n_o = reflection ? b.n1 : b.n2;
+        return n_o * n_o / (b.lambda_um * b.lambda_um * w2 * cos_theta_i * std::abs(cos_o));
+    };
+
+    if (plan.integrator == WaveIntegrator::kFacet) {
+        // Lit facets: facing the light, centroid visible from it, inside the window.
+        std::vector<Impl::Facet> facets;
+        std::uint64_t local_rays = 0;
+        // Facets share corners: their phases e^{iQ·v} are computed once per
+        // vertex and direction (the facet integral then needs no sincos).
+        std::vector<V3> vertices;
+        struct KeyHash {
+            std::size_t operator()(const std::array<double, 3>& k) const {
+                std::size_t h = 1469598103934665603ull;
+                for (double d : k) {
+                    std::uint64_t bits;
+                    std::memcpy(&bits, &d, sizeof bits);
+                    h = (h ^ bits) * 1099511628211ull;
+                }
+                return h;
+            }
+        };
+        std::unordered_map<std::array<double, 3>, std::uint32_t, KeyHash> vertex_index;
+        auto vertex_id = [&](V3 p) {
+            const auto [it, added] = vertex_index.try_emplace(std::array<double, 3>{p.x, p.y, p.z},
+                                                              std::uint32_t(vertices.size()));
+            if (added) vertices.push_back(p);
+            return it->second;
+        };
+        s.ForEachFacet([&](Impl::Facet f) {
+            V3 m = from_below ? f.m * -1.0 : f.m;
+            f.m = m;
+            f.cos_i = Dot(m, wi);
+            if (f.cos_i <= kGrazing) return;
+            if (!s.WindowOn(f, f.window)) return;
+            if (!s.Unoccluded(f.centroid + m * eps, wi, local_rays)) return;
+            f.va = vertex_id(f.a);
+            f.vb = vertex_id(f.b);
+            f.vc = vertex_id(f.c);
+            facets.push_back(f);
+        });
+        // Per vertex: ωi·v (the incident half of every phase).
+        std::vector<double> vertex_wi(vertices.size());
+        for (std::size_t v = 0; v < vertices.size(); ++v) vertex_wi[v] = Dot(wi, vertices[v]);
+        std::vector<std::vector<FacetFresnel>> fresnel(n_lambda);
+        for (std::size_t l = 0; l < n_lambda; ++l) {
+            const cd n2 = from_below ? cd(s.material.OutsideIndex(wavelengths_nm[l]), 0.0)
+                                     : s.material.InsideIndex(wavelengths_nm[l]);
+            for (const Impl::Facet& f : facets) {
+                fresnel[l].push_back(
+                    EvaluateFresnel(s.material, f.cos_i, bands[l].n1, n2, transmits));
+            }
+        }
+        rays += local_rays;
+        const int n_sub = plan.subsamples;
+        const bool lattice_mode = s.Lattice();
+        const double inv_sub = 1.0 / (double(n_sub) * double(n_sub));
+        s.arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, active.bins.size(), 4),
+                [&](const tbb::blocked_range<std::size_t>& range) {
+                    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+                    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+                    std::uint64_t my_rays = 0, my_evals = 0;
+                    std::vector<V3> dirs;
+                    std::vector<char> inside;
+                    std::vector<cd> sum;
+                    std::vector<std::size_t> visible;
+                    std::vector<double> vertex_wo(vertices.size()), theta(vertices.size());
+                    std::vector<cd> phasor(vertices.size());
+                    std::vector<Amplitudes> amps;
+                    for (std::size_t r = range.begin(); r != range.end(); ++r) {
+                        const std::size_t b = active.bins[r];
+                        const BinBox box = BoxOf(grid, b);
+                        const bool reflection = (box.zsign > 0.0) == upper_refl;
+                        dirs.assign(std::size_t(n_sub * n_sub), V3{});
+                        inside.assign(dirs.size(), 0);
+                        for (int sy = 0; sy < n_sub; ++sy) {
+                            for (int sx = 0; sx < n_sub; ++sx) {
+                                const std::size_t k = std::size_t(sy * n_sub + sx);
+                                inside[k] = FromCosines(box.x0 + (sx + 0.5) * box.dx / n_sub,
+                                                        box.y0 + (sy + 0.5) * box.dy / n_sub,
+                                                        box.zsign, dirs[k]);
+                            }
+                        }
+                        // Visibility is tested toward the bin's centre.
+                        V3 centre;
+                        if (!FromCosines(box.x0 + 0.5 * box.dx, box.y0 + 0.5 * box.dy, box.zsign,
+                                         centre)) {
+                            const double x = box.x0 + 0.5 * box.dx, y = box.y0 + 0.5 * box.dy;
+                            const double len = std::sqrt(x * x + y * y);
+                            centre = {x / len * 0.9999, y / len * 0.9999,
+                                      box.zsign * std::sqrt(1.0 - 0.9999 * 0.9999)};
+                        }
+                        sum.assign(2 * dirs.size() * n_lambda, cd(0.0, 0.0));
+                        visible.clear();
+                        for (std::size_t fi = 0; fi < facets.size(); ++fi) {
+                            const Impl::Facet& f = facets[fi];
+                            const double mc = Dot(f.m, centre);
+                            if (reflection ? mc <= 0.0 : mc >= 0.0) continue;
+                            const V3 org = f.centroid + f.m * (reflection ? eps : -eps);
+                            if (s.Unoccluded(org, centre, my_rays)) visible.push_back(fi);
+                        }
+                        for (std::size_t k = 0; k < dirs.size(); ++k) {
+                            if (!inside[k] || visible.empty()) continue;
+                            const V3& wo = dirs[k];
+                            for (std::size_t v = 0; v < vertices.size(); ++v) {
+                                vertex_wo[v] = Dot(wo, vertices[v]);
+                            }
+                            for (std::size_t l = 0; l < n_lambda; ++l) {
+                                const Band& bd = bands[l];
+                                const double n_o = reflection ? bd.n1 : bd.n2;
+                                // Q = k1 − k2 = −k0 (n1 ωi + n_o ωo).
+                                const double c1 = -bd.k0 * bd.n1, c2 = -bd.k0 * n_o;
+                                for (std::size_t v = 0; v < vertices.size(); ++v) {
+                                    theta[v] = c1 * vertex_wi[v] + c2 * vertex_wo[v];
+                                    phasor[v] = std::polar(1.0, theta[v]);
+                                }
+                                const double qx = c1 * wi.x + c2 * wo.x;
+                                const double qy = c1 * wi.y + c2 * wo.y;
+                                const double qz = c1 * wi.z + c2 * wo.z;
+                                amps.resize(visible.size());
+                                for (std::size_t idx = 0; idx < visible.size(); ++idx) {
+                                    const Impl::Facet& f = facets[visible[idx]];
+                                    const Amplitudes a =
+                                        Amplitude(reflection, fresnel[l][visible[idx]], f.cos_i,
+                                                  Dot(f.m, wo));
+                                    amps[idx] = {a.s * f.area2, a.p * f.area2};
+                                }
+                                // The facets' sum for a wave vector whose vertex phases
+                                // are theta (phasor = e^{i theta}); window linearised
+                                // per facet or none.
+                                auto facet_sum = [&](bool windowed, cd& out_s, cd& out_p) {
+                                    out_s = 0.0;
+                                    out_p = 0.0;
+                                    for (std::size_t idx = 0; idx < visible.size(); ++idx) {
+                                        const Impl::Facet& f = facets[visible[idx]];
+                                        const cd pa = phasor[f.va];
+                                        const cd ua = phasor[f.vb] * std::conj(pa);
+                                        const cd ub = phasor[f.vc] * std::conj(pa);
+                                        const double alpha = theta[f.vb] - theta[f.va];
+                                        const double beta = theta[f.vc] - theta[f.va];
+                                        const Impl::Copy& w = f.window;
+                                        const cd total =
+                                            windowed
+                                                ? w.envelope * pa *
+                                                      FacetPhaseIntegral(alpha, beta, w.ge1, w.ge2,
+                                                                         w.exp1, w.exp2, ua, ub)
+                                                : pa * FacetPhaseIntegral(alpha, beta, 0.0, 0.0,
+                                                                          1.0, 1.0, ua, ub);
+                                        out_s += amps[idx].s * total;
+                                        out_p += amps[idx].p * total;
+                                    }
+                                };
+                                cd sum_s = 0.0, sum_p = 0.0;
+                                if (!lattice_mode) {
+                                    for (std::size_t v = 0; v < vertices.size(); ++v) {
+                                        theta[v] = c1 * vertex_wi[v] + c2 * vertex_wo[v];
+                                        phasor[v] = std::polar(1.0, theta[v]);
+                                    }
+                                    facet_sum(true, sum_s, sum_p);
+                                } else {
+                                    // Poisson summation over the tile's copies under the
+                                    // Gaussian window: I = (1/A) Σ_G W̃(q_t − G) T_G with
+                                    // T_G = ∫_tile a e^{i(G·x_t + q_z z)} dA and
+                                    // W̃(κ) = 2πσ² e^{iκ·c} e^{−σ²|κ|²/2} (c the centre).
+                                    const double sigma = s.Sigma();
+                                    const double reach = 4.3 / sigma;
+                                    const double gx0 = 2.0 * M_PI / s.tile_w;
+                                    const double gy0 = 2.0 * M_PI / s.tile_h;
+                                    const double area = s.tile_w * s.tile_h;
+                                    for (long i = long(std::ceil((qx - reach) / gx0));
+                                         i <= long(std::floor((qx + reach) / gx0)); ++i) {
+                                        for (long j = long(std::ceil((qy - reach) / gy0));
+                                             j <= long(std::floor((qy + reach) / gy0)); ++j) {
+                                            const double gx = double(i) * gx0, gy = double(j) * gy0;
+                                            const double kx = qx - gx, ky = qy - gy;
+                                            const double k2 = kx * kx + ky * ky;
+                                            if (k2 > reach * reach) continue;
+                                            const cd weight =
+                                                std::polar(2.0 * M_PI * sigma * sigma / area *
+                                                               std::exp(-0.5 * sigma * sigma * k2),
+                                                           kx * s.center_x + ky * s.center_y);
+                                            for (std::size_t v = 0; v < vertices.size(); ++v) {
+                                                const V3& p = vertices[v];
+                                                theta[v] = gx * p.x + gy * p.y + qz * p.z;
+                                                phasor[v] = std::polar(1.0, theta[v]);
+                                            }
+                                            cd ts, tp;
+                                            facet_sum(false, ts, tp);
+                                            sum_s += weight * ts;
+                                            sum_p += weight * tp;
+                                            my_evals += visible.size();
+                                        }
+                                    }
+                                }
+                                sum[2 * (k * n_lambda + l)] = sum_s;
+                                sum[2 * (k * n_lambda + l) + 1] = sum_p;
+                                my_evals += visible.size();
+                            }
+                        }
+                        for (std::size_t l = 0; l < n_lambda; ++l) {
+                            double acc = 0.0;
+                            for (std::size_t k = 0; k < dirs.size(); ++k) {
+                                if (!inside[k]) continue;
+                                const std::size_t at = 2 * (k * n_lambda + l);
+                                acc += 0.5 * (std::norm(sum[at]) + std::norm(sum[at + 1])) *
+                                       scale(bands[l], reflection, dirs[k].z);
+                            }
+                            out.f[l][b] = acc * inv_sub;
+                        }
+                    }
+                    rays += my_rays;
+                    evaluations += my_evals;
+                },
+                tbb::simple_partitioner());
+        });
+    } else {
+        // C5 App. A: per update and bin one point on A' distributed as the
+        // window and one direction in the bin; the phasor of the bin is the
+        // mean of the terms (Eq 17/18 by Monte Carlo over A', Eq 21's change
+        // of variables: dA = dA'·cosθi/(m·ωi)).
+        const double mass = s.WindowMass();
+        const double sigma = s.Sigma();
+        const std::uint64_t updates = plan.updates;
+        s.arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, active.bins.size(), 4),
+                [&](const tbb::blocked_range<std::size_t>& range) {
+                    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+                    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+                    std::uint64_t my_rays = 0;
+                    std::vector<cd> sum(2 * n_lambda);
+                    std::vector<double> sum2(2 * n_lambda);
+                    const V3 down = wi * -1.0;
+                    for (std::size_t r = range.begin(); r != range.end(); ++r) {
+                        const std::size_t b = active.bins[r];
+                        const BinBox box = BoxOf(grid, b);
+                        const bool reflection = (box.zsign > 0.0) == upper_refl;
+                        std::fill(sum.begin(), sum.end(), cd(0.0, 0.0));
+                        std::fill(sum2.begin(), sum2.end(), 0.0);
+                        for (std::uint64_t u = 0; u < updates; ++u) {
+                            const ms_u64 k = MsSampleKey(key, ms_u32(u), ms_u32(b));
+                            double x, y;
+                            if (sigma > 0.0) {
+                                // Box–Muller: the window's Gaussian.
+                                const double u1 = 1.0 - double(MsUniform(k, 0));
+                                const double u2 = double(MsUniform(k, 1));
+                                const double radius = sigma * std::sqrt(-2.0 * std::log(u1));
+                                x = s.center_x + radius * std::cos(2.0 * M_PI * u2);
+                                y = s.center_y + radius * std::sin(2.0 * M_PI * u2);
+                            } else {
+                                x = s.scene.footprint[0] + double(MsUniform(k, 0)) * s.tile_w;
+                                y = s.scene.footprint[1] + double(MsUniform(k, 1)) * s.tile_h;
+                            }
+                            V3 wo;
+                            if (!FromCosines(box.x0 + double(MsUniform(k, 2)) * box.dx,
+                                             box.y0 + double(MsUniform(k, 3)) * box.dy, box.zsign,
+                                             wo)) {
+                                continue;
+                            }
+                            const Impl::Hit hit = s.FirstHit(x, y, down, my_rays);
+                            if (!hit.hit) continue;
+                            V3 n = s.FaceNormal(hit.prim);
+                            const V3 m = from_below ? n * -1.0 : n;
+                            const double cos_i = Dot(m, wi);
+                            const double mo = Dot(m, wo);
+                            if (cos_i <= kGrazing || (reflection ? mo <= 0.0 : mo >= 0.0)) continue;
+                            V3 local = hit.position;
+                            if (s.scene.periodic) {
+                                local.x -= s.tile_w *
+                                           std::floor((local.x - s.scene.footprint[0]) / s.tile_w);
+                                local.y -= s.tile_h *
+                                           std::floor((local.y - s.scene.footprint[1]) / s.tile_h);
+                            }
+                            if (!s.Unoccluded(local + m * (reflection ? eps : -eps), wo, my_rays)) {
+                                continue;
+                            }
+                            const double jacobian = mass * cos_theta_i / cos_i;
+                            for (std::size_t l = 0; l < n_lambda; ++l) {
+                                const Band& bd = bands[l];
+                                const double n_o = reflection ? bd.n1 : bd.n2;
+                                const V3 q = (wi * (-bd.k0 * bd.n1)) + (wo * (-bd.k0 * n_o));
+                                const Amplitudes amp =
+                                    Amplitude(reflection, LookUp(bd.table, cos_i), cos_i, mo);
+                                const cd phasor = jacobian * std::polar(1.0, Dot(q, hit.position));
+                                sum[2 * l] += amp.s * phasor;
+                                sum[2 * l + 1] += amp.p * phasor;
+                                sum2[2 * l] += std::norm(amp.s * phasor);
+                                sum2[2 * l + 1] += std::norm(amp.p * phasor);
+                            }
+                        }
+                        V3 centre;
+                        const double cx = box.x0 + 0.5 * box.dx, cy = box.y0 + 0.5 * box.dy;
+                        const double cos_o =
+                            FromCosines(cx, cy, box.zsign, centre) ? centre.z : 1e-3;
+                        const double n = double(updates);
+                        for (std::size_t l = 0; l < n_lambda; ++l) {
+                            const double c = scale(bands[l], reflection, cos_o);
+                            double value = 0.0, se_total = 0.0;
+                            for (int pol = 0; pol < 2; ++pol) {
+                                const std::size_t at = 2 * l + std::size_t(pol);
+                                const cd mean = sum[at] / n;
+                                value += 0.5 * std::norm(mean);
+                                if (updates > 1) {
+                                    const double var_mean =
+                                        std::max(0.0, sum2[at] / n - std::norm(mean)) / (n - 1.0);
+                                    const double se = std::sqrt(var_mean);
+                                    se_total += 0.5 * (2.0 * std::abs(mean) * se + se * se);
+                                }
+                            }
+                            out.f[l][b] = c * value;
+                            out.standard_error[l][b] = c * se_total;
+                        }
+                    }
+                    rays += my_rays;
+                },
+                tbb::simple_partitioner());
+        });
+        evaluations = updates * active.bins.size();
+    }
+    s.embree.Check("tracing visibility rays");
+
+    const double omega = grid.projected_solid_angle();
+    const std::size_t per = grid.bins_per_hemisphere();
+    for (std::size_t l = 0; l < n_lambda; ++l) {
+        for (std::size_t b = 0; b < grid.bin_count(); ++b) {
+            const bool upper = b < per;
+            (upper == upper_refl ? out.reflected[l] : out.transmitted[l]) += out.f[l][b] * omega;
+        }
+    }
+    out.rays = rays.load();
+    out.evaluations = evaluations.load();
+    out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return out;
+}
+
+}  // namespace detail
+}  // namespace microscatter::bsdf
