@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "microscatter/bsdf/analyze.h"
 #include "microscatter/bsdf/file.h"
 #include "microscatter/bsdf/pictures.h"
 #include "microscatter/bsdf/simulate.h"
@@ -251,7 +252,7 @@ void WritePictures(const bs::BsdfTable& table, const std::string& dir, const std
 struct RunArgs {
     std::string geometry, generate = {}, material = "dielectric:1.5";
     std::string theta_i = "0", phi_i = "0", incident_grid, incident_basis, side = "above";
-    std::string res = "128", mode = "GM", boundary, backend = "auto", device, normalise = "none";
+    std::string res = "128", mode = "auto", boundary, backend = "auto", device, normalise = "none";
     std::string wavelengths, coherence = "sun", integrator = "auto";
     double coherence_sigma = -1.0;
     int subsamples = 0;
@@ -287,7 +288,8 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
     cmd->add_option("--res", a.res, "outgoing bins per hemisphere: N or WxH (C5 Eq 11)")
         ->capture_default_str();
     cmd->add_option("--mode", a.mode,
-                    "GS or GM: geometric optics, first interaction only or all; WS: the first "
+                    "auto: the cheapest adequate mode, chosen as 'bsdfgen analyze' explains; GS "
+                    "or GM: geometric optics, first interaction only or all; WS: the first "
                     "bounce by scalar diffraction (Kirchhoff, with ray-traced shadowing and "
                     "masking); WM: WS plus GM's multiple scattering (the thesis' model)")
         ->capture_default_str();
@@ -417,6 +419,53 @@ bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_l
     return o;
 }
 
+// bsdfgen analyze: which mode the surface needs, with the figures and reasons.
+void RunAnalysis(const RunArgs& a, const std::string& command_line) {
+    if (a.geometry.empty() == a.generate.empty()) {
+        throw ms::InvalidArgument("give the microgeometry with --geometry FILE or --generate KIND");
+    }
+    const bs::Material material = bs::Material::Parse(a.material);
+    const bs::SimulationOptions options = MakeOptions(a, command_line);
+    const mg::Mesh mesh =
+        a.geometry.empty() ? GenerateFromSpec(a.generate) : mg::ReadMesh(a.geometry);
+    const bs::ModelAnalysis r = bs::AnalyzeModel(mesh, material, options, true);
+    if (a.json) {
+        ms::cli::PrintJson(nlohmann::json{
+            {"geometry", mesh.source},
+            {"material", material.Describe()},
+            {"recommended_mode", bs::ModeName(r.recommended)},
+            {"reasons", r.reasons},
+            {"warnings", r.warnings},
+            {"wavelength_min_nm", r.wavelength_min_nm},
+            {"wavelength_max_nm", r.wavelength_max_nm},
+            {"sq_um", r.sq_um},
+            {"feature_um", std::isfinite(r.feature_um) ? nlohmann::json(r.feature_um) : nullptr},
+            {"feature_wavelengths", std::isfinite(r.feature_wavelengths)
+                                        ? nlohmann::json(r.feature_wavelengths)
+                                        : nullptr},
+            {"rayleigh_g", r.rayleigh_g},
+            {"kirchhoff_criterion",
+             std::isfinite(r.kirchhoff) ? nlohmann::json(r.kirchhoff) : nullptr},
+            {"single_scattering", r.single_scattering},
+            {"multiple_scattering_weight", r.multiple_weight},
+            {"coherence_length_um", r.coherence_length_um},
+            {"patch_um", r.patch_um},
+            {"periodic", r.periodic}});
+        return;
+    }
+    std::cout << fmt::format("{}: {}\nrecommended mode: {}\n", mesh.source, material.Describe(),
+                             bs::ModeName(r.recommended));
+    for (const std::string& line : r.reasons) std::cout << "  because " << line << "\n";
+    for (const std::string& line : r.warnings) std::cout << "  warning: " << line << "\n";
+    std::cout << fmt::format(
+        "figures: wavelengths {:.0f}-{:.0f} nm, Sq {:.3g} um, feature {:.3g} um ({:.3g} "
+        "wavelengths), Rayleigh g {:.3g}, Kirchhoff 4 pi r cos/lambda {:.3g}, multiple "
+        "scattering {:.3g}, coherence length {:.3g} um, patch {:.3g} um{}\n",
+        r.wavelength_min_nm, r.wavelength_max_nm, r.sq_um, r.feature_um, r.feature_wavelengths,
+        r.rayleigh_g, r.kirchhoff, r.multiple_weight, r.coherence_length_um, r.patch_um,
+        r.periodic ? " (periodic)" : " (open)");
+}
+
 bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
     const auto start = std::chrono::steady_clock::now();
     if (a.geometry.empty() == a.generate.empty()) {
@@ -541,6 +590,13 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     demo->add_option("--samples", demo_samples, "paths per slice")->capture_default_str();
 
+    RunArgs analyze_args;
+    auto* analyze = app.add_subcommand(
+        "analyze",
+        "Which mode (GS, GM, WS, WM) a surface needs, and why: its scales against the "
+        "wavelengths and the coherence area, and the weight of multiple scattering");
+    AddRunOptions(analyze, analyze_args);
+
     auto* devices = app.add_subcommand("devices", "List the OpenCL devices --device can name");
 
     return ms::cli::Run(app, argc, argv, [&] {
@@ -599,6 +655,7 @@ int main(int argc, char** argv) {
             a.generate = "hemispheres";
             a.material = "dielectric:1.5";
             a.theta_i = "0,30,60";
+            a.mode = "GM";
             a.samples = demo_samples;
             std::filesystem::create_directories(demo_dir);
             a.output = demo_dir + "/hemispheres.bsdf";
@@ -607,6 +664,8 @@ int main(int argc, char** argv) {
             mg::WriteMesh(mesh_path, GenerateFromSpec(a.generate));
             std::cerr << fmt::format("bsdfgen: demo: HEMISPHERES patch written to {}\n", mesh_path);
             RunSimulation(a, command_line);
+        } else if (analyze->parsed()) {
+            RunAnalysis(analyze_args, command_line);
         } else if (devices->parsed()) {
             for (const std::string& line : bs::ListOpenClDevices()) std::cout << line << "\n";
         }

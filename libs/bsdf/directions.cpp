@@ -28,18 +28,20 @@ std::string_view ModeName(Mode mode) {
             return "WS";
         case Mode::kWM:
             return "WM";
+        case Mode::kAuto:
+            return "auto";
     }
     return "?";
 }
 
 Mode ParseMode(std::string_view name) {
     const std::string lower = ToLower(name);
-    for (Mode m : {Mode::kGS, Mode::kGM, Mode::kWS, Mode::kWM}) {
+    for (Mode m : {Mode::kGS, Mode::kGM, Mode::kWS, Mode::kWM, Mode::kAuto}) {
         if (lower == ToLower(ModeName(m))) return m;
     }
     throw InvalidArgument(fmt::format(
         "unknown mode '{}': allowed GS (geometric, first interaction), GM (geometric, all "
-        "interactions), WS, WM (wave optics)",
+        "interactions), WS, WM (wave optics), auto (the cheapest adequate one)",
         name));
 }
 

@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "backend.h"
+#include "microscatter/bsdf/analyze.h"
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/io.h"
 #include "microscatter/microgeom/metrics.h"
@@ -426,6 +427,17 @@ void ValidateGeometry(const microgeom::Mesh& mesh, const SimulationOptions& opti
 
 BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                    const SimulationOptions& options) {
+    if (options.mode == Mode::kAuto) {
+        // The cheapest adequate mode (analyze.h), its reasons first in the notes.
+        const ModelAnalysis analysis = AnalyzeModel(mesh, material, options, true);
+        SimulationOptions resolved = options;
+        resolved.mode = analysis.recommended;
+        BsdfTable t = Simulate(mesh, material, resolved);
+        std::string head = fmt::format("mode: auto chose {}", ModeName(analysis.recommended));
+        for (const std::string& r : analysis.reasons) head += "\nmode: " + r;
+        t.metadata.notes = head + (t.metadata.notes.empty() ? "" : "\n") + t.metadata.notes;
+        return t;
+    }
     ValidateOptions(options);
     ValidateGeometry(mesh, options);
     const bool wave_mode = options.mode == Mode::kWS || options.mode == Mode::kWM;
@@ -675,7 +687,12 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
         }
     }
 
-    if (wave_mode) AddWaveOptics(scene, material, options, table, notes);
+    if (wave_mode) {
+        AddWaveOptics(scene, material, options, table, notes);
+        for (const std::string& w : AnalyzeModel(mesh, material, options, false).warnings) {
+            notes.push_back("warning: " + w);
+        }
+    }
 
     // Warnings the user should see: where the method's assumptions fail.
     double worst_missed = 0.0, worst_depth = 0.0, worst_side = 0.0;

@@ -659,7 +659,7 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
     const Impl& s = *impl_;
     WavePlan plan;
     const bool transmits = s.material.kind() == MaterialKind::kDielectric;
-    const double bins = double(ActiveBins(grid, true, transmits).bins.size()) / (transmits ? 1 : 2);
+    const double bins = double(ActiveBins(grid, true, false).bins.size());  // per hemisphere
     plan.subsamples = s.options.direction_subsamples > 0 ? s.options.direction_subsamples
                                                          : s.AutoSubsamples(wavelengths_nm, grid);
     // A periodic tile under a window: the reciprocal-lattice orders within
@@ -947,12 +947,18 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         });
     } else {
         // C5 App. A: per update and bin one point on A' distributed as the
-        // window and one direction in the bin; the phasor of the bin is the
-        // mean of the terms (Eq 17/18 by Monte Carlo over A', Eq 21's change
-        // of variables: dA = dA'·cosθi/(m·ωi)).
+        // window, summed into the bin's phasor (Eq 17/18 by Monte Carlo over
+        // A', Eq 21's change of variables: dA = dA'·cosθi/(m·ωi)). Two
+        // departures from the thesis, both to remove a bias: the updates
+        // cycle through the facet integral's fixed directions in the bin
+        // (the thesis draws ωo anew each time, which averages phasors across
+        // the bin and loses the energy of peaks narrower than a bin), and
+        // |I|² is estimated without its noise floor, |mean|² − var(mean).
         const double mass = s.WindowMass();
         const double sigma = s.Sigma();
         const std::uint64_t updates = plan.updates;
+        const int n_sub = plan.subsamples;
+        const std::size_t n_dirs = std::size_t(n_sub * n_sub);
         s.arena.execute([&] {
             tbb::parallel_for(
                 tbb::blocked_range<std::size_t>(0, active.bins.size(), 4),
@@ -960,16 +966,32 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
                     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
                     std::uint64_t my_rays = 0;
-                    std::vector<cd> sum(2 * n_lambda);
-                    std::vector<double> sum2(2 * n_lambda);
+                    std::vector<cd> sum(2 * n_lambda * n_dirs);
+                    std::vector<double> sum2(2 * n_lambda * n_dirs);
+                    std::vector<std::uint64_t> count(n_dirs);
+                    std::vector<V3> dirs(n_dirs);
+                    std::vector<char> inside(n_dirs);
                     const V3 down = wi * -1.0;
                     for (std::size_t r = range.begin(); r != range.end(); ++r) {
                         const std::size_t b = active.bins[r];
                         const BinBox box = BoxOf(grid, b);
                         const bool reflection = (box.zsign > 0.0) == upper_refl;
+                        for (int sy = 0; sy < n_sub; ++sy) {
+                            for (int sx = 0; sx < n_sub; ++sx) {
+                                const std::size_t d = std::size_t(sy * n_sub + sx);
+                                inside[d] = FromCosines(box.x0 + (sx + 0.5) * box.dx / n_sub,
+                                                        box.y0 + (sy + 0.5) * box.dy / n_sub,
+                                                        box.zsign, dirs[d]);
+                            }
+                        }
                         std::fill(sum.begin(), sum.end(), cd(0.0, 0.0));
                         std::fill(sum2.begin(), sum2.end(), 0.0);
+                        std::fill(count.begin(), count.end(), 0);
                         for (std::uint64_t u = 0; u < updates; ++u) {
+                            const std::size_t d = std::size_t(u % n_dirs);
+                            ++count[d];
+                            if (!inside[d]) continue;
+                            const V3& wo = dirs[d];
                             const ms_u64 k = MsSampleKey(key, ms_u32(u), ms_u32(b));
                             double x, y;
                             if (sigma > 0.0) {
@@ -982,12 +1004,6 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                             } else {
                                 x = s.scene.footprint[0] + double(MsUniform(k, 0)) * s.tile_w;
                                 y = s.scene.footprint[1] + double(MsUniform(k, 1)) * s.tile_h;
-                            }
-                            V3 wo;
-                            if (!FromCosines(box.x0 + double(MsUniform(k, 2)) * box.dx,
-                                             box.y0 + double(MsUniform(k, 3)) * box.dy, box.zsign,
-                                             wo)) {
-                                continue;
                             }
                             const Impl::Hit hit = s.FirstHit(x, y, down, my_rays);
                             if (!hit.hit) continue;
@@ -1014,33 +1030,34 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                                 const Amplitudes amp =
                                     Amplitude(reflection, LookUp(bd.table, cos_i), cos_i, mo);
                                 const cd phasor = jacobian * std::polar(1.0, Dot(q, hit.position));
-                                sum[2 * l] += amp.s * phasor;
-                                sum[2 * l + 1] += amp.p * phasor;
-                                sum2[2 * l] += std::norm(amp.s * phasor);
-                                sum2[2 * l + 1] += std::norm(amp.p * phasor);
+                                const std::size_t at = 2 * (d * n_lambda + l);
+                                sum[at] += amp.s * phasor;
+                                sum[at + 1] += amp.p * phasor;
+                                sum2[at] += std::norm(amp.s * phasor);
+                                sum2[at + 1] += std::norm(amp.p * phasor);
                             }
                         }
-                        V3 centre;
-                        const double cx = box.x0 + 0.5 * box.dx, cy = box.y0 + 0.5 * box.dy;
-                        const double cos_o =
-                            FromCosines(cx, cy, box.zsign, centre) ? centre.z : 1e-3;
-                        const double n = double(updates);
                         for (std::size_t l = 0; l < n_lambda; ++l) {
-                            const double c = scale(bands[l], reflection, cos_o);
-                            double value = 0.0, se_total = 0.0;
-                            for (int pol = 0; pol < 2; ++pol) {
-                                const std::size_t at = 2 * l + std::size_t(pol);
-                                const cd mean = sum[at] / n;
-                                value += 0.5 * std::norm(mean);
-                                if (updates > 1) {
+                            double value = 0.0, variance = 0.0;
+                            for (std::size_t d = 0; d < n_dirs; ++d) {
+                                if (!inside[d] || count[d] < 2) continue;
+                                const double c = scale(bands[l], reflection, dirs[d].z);
+                                const double n = double(count[d]);
+                                for (int pol = 0; pol < 2; ++pol) {
+                                    const std::size_t at =
+                                        2 * (d * n_lambda + l) + std::size_t(pol);
+                                    const cd mean = sum[at] / n;
                                     const double var_mean =
                                         std::max(0.0, sum2[at] / n - std::norm(mean)) / (n - 1.0);
-                                    const double se = std::sqrt(var_mean);
-                                    se_total += 0.5 * (2.0 * std::abs(mean) * se + se * se);
+                                    value += 0.5 * c * (std::norm(mean) - var_mean);
+                                    // Var(|mean|²) ≈ 2|I|²·var + var² for a complex mean.
+                                    const double se2 =
+                                        2.0 * std::norm(mean) * var_mean + var_mean * var_mean;
+                                    variance += 0.25 * c * c * se2;
                                 }
                             }
-                            out.f[l][b] = c * value;
-                            out.standard_error[l][b] = c * se_total;
+                            out.f[l][b] = value / double(n_dirs);
+                            out.standard_error[l][b] = std::sqrt(variance) / double(n_dirs);
                         }
                     }
                     rays += my_rays;

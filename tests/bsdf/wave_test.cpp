@@ -325,25 +325,29 @@ std::vector<double> OrderEnergies(const bs::BsdfTable& t, const bs::Slice& s, do
 // grating, η_m = ½Σ_pol |c_m|²/(cosθi cosθm) with c_m the period's mean of
 // a(x)·e^{iQ·x}·dA/dx (amplitudes of wave.h at the local normal), by
 // quadrature over the mesh's own 24 chords a period — the facet integral
-// under a window of σ = one period must match it to 1e-3 (at this σ the
-// orders' peaks overlap by exp(−10) and their energies add) (the window's
+// of the periodic tile under a window of σ = one period must match it to
+// 1e-3 (at this σ the orders' peaks overlap by exp(−10) and their energies add) (the window's
 // linearisation and the sampling of each order's peak); (2) the classical Kirchhoff
 // result J_m²(kA(cosθi + cosθm)) (Beckmann & Spizzichino), which drops the
 // slope-dependent obliquity and which a Meep FDTD check found within 0.01
 // per order of the full-wave answer (../../shared/REFERENCES.md): 0.01.
 TEST(Wave, SinusoidalGratingOrdersFollowKirchhoff) {
-    const double period = 2.0, amplitude = 0.05, lambda = 0.5, length = 16.0;
+    // One period as a periodic tile: the window's σ spans it, so the plane
+    // integral is the Poisson sum over the reciprocal lattice (wave.h).
+    const double period = 2.0, amplitude = 0.05, lambda = 0.5;
     std::vector<std::pair<double, double>> xz;
-    const int per_period = 24, n = int(length / period) * per_period;
-    for (int i = 0; i <= n; ++i) {
-        const double x = length * i / n;
+    const int per_period = 24;
+    for (int i = 0; i <= per_period; ++i) {
+        const double x = period * i / per_period;
         xz.push_back({x, amplitude * std::sin(2 * kPi * x / period)});
     }
-    const mg::Mesh grating = Profile(xz, length, 1);
+    mg::Mesh grating = Profile(xz, period, 1);
+    grating.tiling.periodic = true;
     const double k = 2 * kPi / lambda;
     for (double theta : {0.0, 20.0}) {
-        const auto t =
-            bs::Simulate(grating, bs::Material::Mirror(1.0), WaveOptions(theta, 2.0, 25));
+        bs::SimulationOptions o = WaveOptions(theta, 2.0, 25);
+        o.boundary = bs::Boundary::kPeriodic;
+        const auto t = bs::Simulate(grating, bs::Material::Mirror(1.0), o);
         const bs::Slice& s = t.slices.at(0);
         const double si = std::sin(theta * kPi / 180.0), ci = std::cos(theta * kPi / 180.0);
         // 25 bins a side: the orders (0.25 apart) lie within 0.2 bin of bin
@@ -427,4 +431,41 @@ TEST(Wave, RejectsBadOptions) {
     o = WaveOptions(10.0, 2.0, 16);
     o.incident[0].from_below = true;
     EXPECT_THROW(bs::Simulate(flat, bs::Material::Mirror(1.0), o), microscatter::InvalidArgument);
+}
+
+// The thesis' Monte Carlo estimator against the facet integral on the flat
+// mirror: per bin its estimate of |I|² has the standard error it reports
+// (the differences over the peak's bins, in units of that error, have an RMS
+// near 1: 0.5..2 over its dozen bins), and the peak's energy agrees within 5 of its
+// summed standard errors plus the noise floor (1/U of each term's mean
+// square per bin, U samples per bin, summed over the region's bins).
+TEST(Wave, MonteCarloAgreesWithTheFacetIntegralWithinItsStandardError) {
+    const mg::Mesh flat = Heightfield([](double, double) { return 0.0; }, 16.0, 16.0, 1, 1);
+    bs::SimulationOptions o = WaveOptions(30.0, 2.0, 32);
+    const auto exact = bs::Simulate(flat, bs::Material::Mirror(1.0), o);
+    o.wave.integrator = bs::WaveIntegrator::kMonteCarlo;
+    o.samples = 3000 * 812;  // 3000 per bin of the upper hemisphere (812 bins)
+    const auto mc = bs::Simulate(flat, bs::Material::Mirror(1.0), o);
+    const bs::Slice& a = exact.slices.at(0);
+    const bs::Slice& b = mc.slices.at(0);
+    double peak = 0.0;
+    for (std::size_t k = 0; k < a.direct.size(); ++k) peak = std::max(peak, a.Value(k));
+    double chi2 = 0.0, diff = 0.0, se2 = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < a.direct.size(); ++k) {
+        if (a.Value(k) < 2e-3 * peak) continue;
+        ASSERT_GT(b.standard_error[k], 0.0f);
+        const double z = (b.Value(k) - a.Value(k)) / b.standard_error[k];
+        chi2 += z * z;
+        diff += b.Value(k) - a.Value(k);
+        se2 += double(b.standard_error[k]) * b.standard_error[k];
+        ++n;
+    }
+    ASSERT_GE(n, 8);
+    const double rms = std::sqrt(chi2 / n);
+    EXPECT_GT(rms, 0.5);
+    EXPECT_LT(rms, 2.0);
+    const double omega = exact.grid.projected_solid_angle();
+    EXPECT_LT(std::abs(diff) * omega, 5.0 * std::sqrt(se2) * omega + 0.02);
+    EXPECT_GT(b.samples, 0u);
 }

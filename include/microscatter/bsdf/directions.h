@@ -17,9 +17,11 @@ struct Direction {
 };
 
 // Geometric optics single (first interaction only) and multiple scattering;
-// wave optics single and wave single + geometric multiple (the thesis' model).
-enum class Mode { kGS, kGM, kWS, kWM };
-std::string_view ModeName(Mode mode);  // "GS", "GM", "WS", "WM"
+// wave optics single and wave single + geometric multiple (the thesis' model);
+// auto: the cheapest of them adequate for the surface (analyze.h), resolved
+// before any slice is computed (a table never holds kAuto).
+enum class Mode { kGS, kGM, kWS, kWM, kAuto };
+std::string_view ModeName(Mode mode);  // "GS", "GM", "WS", "WM", "auto"
 // InvalidArgument listing the modes for an unknown name (case-insensitive).
 Mode ParseMode(std::string_view name);
 

@@ -1,0 +1,132 @@
+// The model choice (analyze.h): each branch of the decision and each warning
+// on a surface made to trigger it, and --mode auto resolving to the choice.
+#include "microscatter/bsdf/analyze.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "microscatter/microgeom/procedural.h"
+
+namespace bs = microscatter::bsdf;
+namespace mg = microscatter::microgeom;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// z = h(x, y) on an n × n grid over [0, l]², periodic (h must be).
+mg::Mesh Surface(const std::function<double(double, double)>& h, double l, int n) {
+    mg::Mesh mesh;
+    for (int j = 0; j <= n; ++j) {
+        for (int i = 0; i <= n; ++i) {
+            const double x = l * i / n, y = l * j / n;
+            mesh.positions.push_back(mg::Vec3f{float(x), float(y), float(h(x, y))});
+        }
+    }
+    auto at = [&](int i, int j) { return unsigned(j * (n + 1) + i); };
+    for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+            mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    }
+    mesh.tiling.tile = mg::Box2{0.0, 0.0, l, l};
+    mesh.tiling.periodic = true;
+    mesh.source = "test surface";
+    return mesh;
+}
+
+// An egg crate of period p and amplitude a.
+mg::Mesh EggCrate(double p, double a, int n = 48) {
+    return Surface(
+        [=](double x, double y) {
+            return a * std::sin(2 * kPi * x / p) * std::sin(2 * kPi * y / p);
+        },
+        p, n);
+}
+
+bs::SimulationOptions Options(double theta = 30.0) {
+    bs::SimulationOptions o;
+    o.mode = bs::Mode::kAuto;
+    o.incident = {bs::IncidentDirection{theta, 0.0}};
+    return o;
+}
+
+bool Mentions(const std::vector<std::string>& lines, const std::string& needle) {
+    for (const auto& l : lines) {
+        if (l.find(needle) != std::string::npos) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+TEST(Analyze, FlatPatchNeedsGeometricSingleScattering) {
+    const auto a =
+        bs::AnalyzeModel(mg::GenerateFlat(mg::FlatParams{}), bs::Material::Mirror(0.9), Options());
+    EXPECT_EQ(a.recommended, bs::Mode::kGS);
+    EXPECT_LT(a.multiple_weight, 1e-9);
+    EXPECT_TRUE(Mentions(a.reasons, "flat"));
+}
+
+// Slopes up to 1.26 over 200 µm: light meets the surface again (GM), and the
+// features (curvature diameter ~50 µm, 66 wavelengths) are geometric.
+TEST(Analyze, LargeSteepFeaturesNeedGeometricMultipleScattering) {
+    const auto a = bs::AnalyzeModel(EggCrate(200.0, 40.0), bs::Material::Mirror(1.0), Options(0.0));
+    EXPECT_GT(a.feature_wavelengths, 20.0);
+    EXPECT_GT(a.multiple_weight, 0.01);
+    EXPECT_EQ(a.recommended, bs::Mode::kGM);
+}
+
+// 20 nm ripples of 10 µm: optically smooth (g ≈ 0.1), no second bounce: WS.
+TEST(Analyze, OpticallySmoothRipplesNeedWaveSingleScattering) {
+    const auto a = bs::AnalyzeModel(EggCrate(10.0, 0.02), bs::Material::Mirror(1.0), Options());
+    EXPECT_LT(a.rayleigh_g, 2.0);
+    EXPECT_LT(a.multiple_weight, 0.01);
+    EXPECT_EQ(a.recommended, bs::Mode::kWS);
+    EXPECT_TRUE(Mentions(a.reasons, "Rayleigh"));
+}
+
+// Hemispheres of 2 µm radius: features of 5 wavelengths, and light bounces
+// between the caps and the ground: WM, the thesis' model.
+TEST(Analyze, WavelengthScaleBumpsNeedTheCombinedModel) {
+    const auto a = bs::AnalyzeModel(
+        mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres)),
+        bs::Material::Parse("dielectric:1.5"), Options());
+    EXPECT_LT(a.feature_wavelengths, 20.0);
+    EXPECT_EQ(a.recommended, bs::Mode::kWM);
+}
+
+TEST(Analyze, WarnsWhereTheMethodsFail) {
+    // Sub-micrometre features at 755 nm: Kirchhoff's criterion 4π r cosθ/λ below 10.
+    const auto small =
+        bs::AnalyzeModel(EggCrate(0.8, 0.1, 32), bs::Material::Mirror(1.0), Options(0.0), false);
+    EXPECT_TRUE(Mentions(small.warnings, "Eq 3.18")) << small.kirchhoff;
+    // Sunlight's window (50 µm) on a 10 µm tile: the tile's period diffracts.
+    const auto tile =
+        bs::AnalyzeModel(EggCrate(10.0, 0.02), bs::Material::Mirror(1.0), Options(), false);
+    EXPECT_TRUE(Mentions(tile.warnings, "C5 Fig. 3"));
+    bs::SimulationOptions narrow = Options();
+    narrow.wave.coherence_sigma_um = 1.0;
+    EXPECT_FALSE(Mentions(
+        bs::AnalyzeModel(EggCrate(10.0, 0.02), bs::Material::Mirror(1.0), narrow, false).warnings,
+        "C5 Fig. 3"));
+    // Grazing incidence.
+    const auto grazing =
+        bs::AnalyzeModel(EggCrate(10.0, 0.02), bs::Material::Mirror(1.0), Options(85.0), false);
+    EXPECT_TRUE(Mentions(grazing.warnings, "grazing"));
+    EXPECT_FALSE(Mentions(tile.warnings, "grazing"));
+}
+
+TEST(Analyze, AutoModeRecordsItsChoice) {
+    bs::SimulationOptions o = Options();
+    o.samples = 4096;
+    o.grid = bs::OutgoingGrid{16, 16};
+    const bs::BsdfTable t =
+        bs::Simulate(mg::GenerateFlat(mg::FlatParams{}), bs::Material::Mirror(0.5), o);
+    EXPECT_EQ(t.metadata.mode, bs::Mode::kGS);
+    EXPECT_NE(t.metadata.notes.find("auto chose GS"), std::string::npos) << t.metadata.notes;
+    EXPECT_NEAR(t.slices.at(0).energy.reflected_direct, 0.5, 1e-6);
+}
