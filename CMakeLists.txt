@@ -20,6 +20,8 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(MicroscatterTargets)
 include(MicroscatterDependencies)
+# mie: Ceres (trust-region fits, covariance); linked privately by microscatter::mie.
+find_package(Ceres REQUIRED)
 
 if(MICROSCATTER_BUILD_TESTS)
   enable_testing()

@@ -1,3 +1,5 @@
 add_subdirectory(spectral)
 add_subdirectory(microgeom)
 add_subdirectory(bsdfgen)
+add_subdirectory(brdf)
+add_subdirectory(mie-fit)

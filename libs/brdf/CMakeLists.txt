@@ -6,5 +6,7 @@ microscatter_add_library(NAME brdf
         microfacet.cpp
         # ridged (C3) and sinusoid (C4 App. B)
         ridged.cpp sinusoid.cpp
+        # model by name, slices in bsdfgen's layout, C3's contrast study, pictures
+        model.cpp slice.cpp contrast.cpp render.cpp
     PUBLIC_DEPS microscatter::core microscatter::spectral
     PRIVATE_DEPS fmt::fmt)

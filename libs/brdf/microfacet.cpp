@@ -158,16 +158,104 @@ double MicrofacetDistribution::VisibleD(const Vec3& wi, const Vec3& m) const {
     return G1(wi) * c * D(m) / wi.z;
 }
 
+namespace {
+
+// erf⁻¹(y) for y in (−1, 1): Giles 2010 ("Approximating the erfinv function",
+// GPU Computing Gems), single-precision form (relative error ~1e-7), polished
+// by `newton` Newton steps on std::erf (one reaches double precision).
+double ErfInv(double y, int newton) {
+    y = std::clamp(y, -1.0 + 1e-16, 1.0 - 1e-16);
+    double w = -std::log((1.0 - y) * (1.0 + y));
+    double x;
+    if (w < 5.0) {
+        w -= 2.5;
+        double p = 2.81022636e-08;
+        p = 3.43273939e-07 + p * w;
+        p = -3.5233877e-06 + p * w;
+        p = -4.39150654e-06 + p * w;
+        p = 0.00021858087 + p * w;
+        p = -0.00125372503 + p * w;
+        p = -0.00417768164 + p * w;
+        p = 0.246640727 + p * w;
+        p = 1.50140941 + p * w;
+        x = p * y;
+    } else {
+        w = std::sqrt(w) - 3.0;
+        double p = -0.000200214257;
+        p = 0.000100950558 + p * w;
+        p = 0.00134934322 + p * w;
+        p = -0.00367342844 + p * w;
+        p = 0.00573950773 + p * w;
+        p = -0.0076224613 + p * w;
+        p = 0.00943887047 + p * w;
+        p = 1.00167406 + p * w;
+        p = 2.83297682 + p * w;
+        x = p * y;
+    }
+    for (int i = 0; i < newton; ++i) {
+        const double d = 2.0 * kInvSqrtPi * std::exp(-x * x);
+        if (!(d > 0.0)) break;
+        x -= (std::erf(x) - y) / d;
+    }
+    return x;
+}
+
+// Visible slopes of the α = 1 Beckmann distribution for a direction at cos θ
+// from n in the x–z plane (Heitz & d'Eon 2014, "Importance sampling
+// microfacet-based BSDFs using the distribution of visible normals", EGSR,
+// §4 and App. A). The x slope's CDF is
+//   C(x) = N (1 + erf(x) + tan θ exp(−x²)/√π),  x < cot θ,
+//   N = 1/(1 + erf(cot θ) + tan θ exp(−cot² θ)/√π),
+// C'(x) = N (2/√π) exp(−x²)(1 − x tan θ); it is inverted by Newton in x
+// (one erf and one exp a step, where pbrt-v3's BeckmannSample11 works in the
+// erf domain and needs an erf⁻¹ a step) from pbrt-v3's fitted first guess,
+// kept in a bisection bracket, to 1e-11 in probability. The y slope is an
+// independent Gaussian of variance ½: erf⁻¹(2u − 1).
+void BeckmannVisibleSlopes(double cos_theta, double u1, double u2, double* sx, double* sy) {
+    *sy = ErfInv(2.0 * std::clamp(u2, 1e-12, 1.0 - 1e-12) - 1.0, 1);
+    if (cos_theta > 0.99999) {
+        // Normal incidence: the plain Gaussian (variance ½ per axis).
+        *sx = ErfInv(2.0 * std::clamp(u1, 1e-12, 1.0 - 1e-12) - 1.0, 1);
+        return;
+    }
+    const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
+    const double tan_theta = sin_theta / cos_theta, cot_theta = cos_theta / sin_theta;
+    const double erf_cot = std::erf(cot_theta);
+    const double norm =
+        1.0 / (1.0 + erf_cot + kInvSqrtPi * tan_theta * std::exp(-cot_theta * cot_theta));
+    const double target = std::clamp(u1, 1e-12, 1.0 - 1e-12);
+    const double theta = std::acos(cos_theta);
+    const double fit = 1.0 + theta * (-0.876 + theta * (0.4265 - 0.0594 * theta));
+    double x = ErfInv(erf_cot - (1.0 + erf_cot) * std::pow(1.0 - target, fit), 0);
+    double lo = -6.0, hi = cot_theta;  // C(−6) < 1e-15
+    for (int it = 0; it < 60; ++it) {
+        if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);  // also catches NaN
+        const double e = std::exp(-x * x);
+        const double value = norm * (1.0 + std::erf(x) + kInvSqrtPi * tan_theta * e) - target;
+        if (std::abs(value) < 1e-11) break;
+        if (value > 0.0)
+            hi = x;
+        else
+            lo = x;
+        const double derivative = norm * 2.0 * kInvSqrtPi * e * (1.0 - x * tan_theta);
+        x -= value / derivative;
+    }
+    *sx = x;
+}
+
+}  // namespace
+
 Vec3 MicrofacetDistribution::SampleNormal(const Vec3& wi, const std::array<double, 2>& u) const {
     if (model_ == MicrofacetModel::kBeckmann) {
-        // The slope distribution P22 of Beckmann is a Gaussian with variances
-        // α_u²/2 and α_v²/2 (Heitz 2014, Eq 77); drawing slopes from it (Box–
-        // Muller) gives m with density P22/cos³θm = D(m) cos θm.
-        const double r = std::sqrt(-std::log1p(-u[0]));
-        const double phi = 2.0 * kPi * u[1];
-        const double sx = alpha_u_ * r * std::cos(phi);
-        const double sy = alpha_v_ * r * std::sin(phi);
-        return Normalize({-sx, -sy, 1.0});
+        // Heitz & d'Eon 2014, §4: stretch wi to α = 1, draw visible slopes,
+        // rotate them to wi's azimuth, unstretch.
+        const Vec3 ws = Normalize({alpha_u_ * wi.x, alpha_v_ * wi.y, wi.z});
+        double sx, sy;
+        BeckmannVisibleSlopes(ws.z, u[0], u[1], &sx, &sy);
+        const double r = std::hypot(ws.x, ws.y);
+        const double cp = r > 0.0 ? ws.x / r : 1.0, sp = r > 0.0 ? ws.y / r : 0.0;
+        const double rx = cp * sx - sp * sy, ry = sp * sx + cp * sy;
+        return Normalize({-alpha_u_ * rx, -alpha_v_ * ry, 1.0});
     }
     // Heitz 2018, Listing 1: stretch wi to the α = 1 configuration, sample the
     // projected hemisphere (a disk, half of it warped by the visible area),
@@ -190,7 +278,6 @@ Vec3 MicrofacetDistribution::SampleNormal(const Vec3& wi, const std::array<doubl
 }
 
 double MicrofacetDistribution::NormalPdf(const Vec3& wi, const Vec3& m) const {
-    if (model_ == MicrofacetModel::kBeckmann) return m.z > 0.0 ? D(m) * m.z : 0.0;
     return VisibleD(wi, m);
 }
 

@@ -7,6 +7,7 @@
 
 #include "microscatter/core/error.h"
 #include "microscatter/spectral/fresnel.h"
+#include "microscatter/spectral/ior.h"
 
 namespace microscatter::brdf {
 namespace {
@@ -57,6 +58,11 @@ RidgedBrdf::RidgedBrdf(const RidgedParams& params) : params_(params) {
     Require(std::isfinite(params.eta) && params.eta > 0.0, "eta", params.eta, "(0, inf)");
     Require(std::isfinite(params.rho_d) && params.rho_d >= 0.0 && params.rho_d <= 1.0, "rho_d",
             params.rho_d, "[0, 1]");
+    if (params.ior && !params.ior->real_valued()) {
+        throw InvalidArgument(fmt::format(
+            "RidgedBrdf: ior '{}' is absorbing (complex); the ridged model needs a dielectric",
+            params.ior->name()));
+    }
     theta_r_rad_ = params.theta_r_deg * kPi / 180.0;
     m_ = RidgedPitchNormal(theta_r_rad_);
     vm_ = {0.0, m_.z, -m_.y};  // m × u with u = (1, 0, 0)
@@ -64,8 +70,13 @@ RidgedBrdf::RidgedBrdf(const RidgedParams& params) : params_(params) {
 
 std::string RidgedBrdf::Describe() const {
     return fmt::format("ridged(theta_r_deg={}, alpha_u={}, alpha_v={}, eta={}, rho_d={})",
-                       params_.theta_r_deg, params_.alpha_u, params_.alpha_v, params_.eta,
+                       params_.theta_r_deg, params_.alpha_u, params_.alpha_v,
+                       params_.ior ? params_.ior->name() : fmt::format("{}", params_.eta),
                        params_.rho_d);
+}
+
+double RidgedBrdf::Eta(double wavelength_nm) const {
+    return params_.ior ? params_.ior->RealIndex(wavelength_nm) : params_.eta;
 }
 
 // C3 Eq 3 written with Cartesian slopes: tan²θm (cos²φm/αu² + sin²φm/αv²)
@@ -82,14 +93,14 @@ double RidgedBrdf::D(const Vec3& wm) const {
 }
 
 // C3 Eq 6 (reflection + subsurface term), G of Eq 1 with G1 of Eq 2 about m.
-double RidgedBrdf::Eval(const Vec3& wi, const Vec3& wo, double /*wavelength_nm*/) const {
+double RidgedBrdf::Eval(const Vec3& wi, const Vec3& wo, double wavelength_nm) const {
     if (wi.z <= 0.0 || wo.z <= 0.0) return 0.0;
     const Vec3 h = Normalize({wi.x + wo.x, wi.y + wo.y, wi.z + wo.z});
     const double d = D(h);
     if (d == 0.0) return 0.0;
     const double g = RidgedG1(wi, theta_r_rad_) * RidgedG1(wo, theta_r_rad_);
     // ωi·ωh = ωo·ωh for the reflection half vector, so F_r(ωi) = F_r(ωo).
-    const double fr = spectral::FresnelDielectric(Dot(wi, h), params_.eta);
+    const double fr = spectral::FresnelDielectric(Dot(wi, h), Eta(wavelength_nm));
     const double ft = 1.0 - fr;
     return g * d * (fr + params_.rho_d / kPi * ft * ft) / (4.0 * wi.z * wo.z);
 }

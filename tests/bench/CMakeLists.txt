@@ -7,3 +7,4 @@ microscatter_add_benchmark(NAME microgeom_noise SOURCES microgeom_noise_benchmar
 microscatter_add_benchmark(NAME microgeom_io SOURCES microgeom_io_benchmark.cpp DEPS microscatter::microgeom)
 microscatter_add_benchmark(NAME bsdf SOURCES bsdf_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom embree TBB::tbb)
 microscatter_add_benchmark(NAME brdf SOURCES brdf_benchmark.cpp DEPS microscatter::brdf)
+microscatter_add_benchmark(NAME mie SOURCES mie_benchmark.cpp DEPS microscatter::mie)

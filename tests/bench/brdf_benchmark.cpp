@@ -3,6 +3,9 @@
 // Sample), for Beckmann and GGX, isotropic and anisotropic, height-correlated
 // Smith masking, F = 1. Target: >= 20 M evaluations/s per core for Beckmann
 // and GGX. items_per_second is the figure to read.
+// Also: the ridged model's Eval, a 128 × 128 slice in bsdfgen's layout (by
+// quadrature, 4 × 4 points a bin, and by sampling, 1e6 draws), and the run time
+// of C3's contrast study (60 configurations, contrast.h defaults).
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -10,7 +13,10 @@
 #include <random>
 #include <vector>
 
+#include "microscatter/brdf/contrast.h"
 #include "microscatter/brdf/microfacet.h"
+#include "microscatter/brdf/ridged.h"
+#include "microscatter/brdf/slice.h"
 
 namespace mb = microscatter::brdf;
 
@@ -91,6 +97,46 @@ void BM_MicrofacetSample(benchmark::State& state) {
 BENCHMARK(BM_MicrofacetEval)->MICROFACET_ARGS;
 BENCHMARK(BM_MicrofacetPdf)->MICROFACET_ARGS;
 BENCHMARK(BM_MicrofacetSample)->MICROFACET_ARGS;
+
+void BM_RidgedEval(benchmark::State& state) {
+    const mb::RidgedBrdf brdf(mb::RidgedParams{});
+    const auto wi = RandomUpperDirections(kCount, 1), wo = RandomUpperDirections(kCount, 2);
+    for (auto _ : state) {
+        double sum = 0.0;
+        for (std::size_t k = 0; k < kCount; ++k) sum += brdf.Eval(wi[k], wo[k]);
+        benchmark::DoNotOptimize(sum);
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kCount));
+}
+BENCHMARK(BM_RidgedEval);
+
+// Items: bins.
+void BM_RidgedSliceQuadrature(benchmark::State& state) {
+    const mb::RidgedBrdf brdf(mb::RidgedParams{});
+    mb::SliceSpec spec;
+    const mb::SliceGrid grid{128, 128};
+    for (auto _ : state) benchmark::DoNotOptimize(mb::EvaluateSlice(brdf, spec, grid));
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * grid.bin_count()));
+}
+BENCHMARK(BM_RidgedSliceQuadrature)->Unit(benchmark::kMillisecond);
+
+// Items: samples.
+void BM_RidgedSliceSampling(benchmark::State& state) {
+    const mb::RidgedBrdf brdf(mb::RidgedParams{});
+    mb::SliceSpec spec;
+    const mb::SliceGrid grid{128, 128};
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(mb::SampleSlice(brdf, spec, grid, 1'000'000, 1));
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * 1'000'000));
+}
+BENCHMARK(BM_RidgedSliceSampling)->Unit(benchmark::kMillisecond);
+
+void BM_ContrastStudy(benchmark::State& state) {
+    const mb::ContrastStudyOptions options;
+    for (auto _ : state) benchmark::DoNotOptimize(mb::RunContrastStudy(options));
+}
+BENCHMARK(BM_ContrastStudy)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -128,6 +128,35 @@ TEST(MicrofacetSampling, PdfIntegratesToOneMinusLostMass) {
     }
 }
 
+// Both samplers draw visible normals: no sample is lost to a normal facing
+// away from wi, only to mirror directions below the horizon. At α = 0.6,
+// θi = 80° that is 1.9 % of the samples for Beckmann (D·cos θm sampling lost
+// 43 % there); the lost mass equals 1 − ∫ Pdf, and Pdf is G1(wi) D(h)/(4 cos θi).
+TEST(MicrofacetSampling, BeckmannDrawsVisibleNormals) {
+    const MicrofacetDistribution d(MicrofacetModel::kBeckmann, 0.6, 0.6);
+    const MicrofacetBrdf brdf(d, SmithMasking::kHeightCorrelated);
+    const Vec3 wi = Incident(80.0);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const int n = 200000;
+    int lost = 0, back_facing = 0;
+    for (int s = 0; s < n; ++s) {
+        const Vec3 m = d.SampleNormal(wi, {u(rng), u(rng)});
+        back_facing += m.x * wi.x + m.y * wi.y + m.z * wi.z <= 0.0 ? 1 : 0;
+        lost += brdf.Sample(wi, {u(rng), u(rng), 0.5}) ? 0 : 1;
+    }
+    EXPECT_EQ(back_facing, 0);
+    const double p_lost = double(lost) / n;
+    const double sigma = std::sqrt(p_lost * (1.0 - p_lost) / n);
+    EXPECT_NEAR(p_lost, 1.0 - bt::IntegratePdf(brdf, wi), 5.0 * sigma + 1e-4);
+    EXPECT_LT(p_lost, 0.05);
+    const Vec3 wo = Incident(35.0);
+    const Vec3 s{wi.x + wo.x, wi.y + wo.y, wi.z + wo.z};
+    const double len = std::sqrt(s.x * s.x + s.y * s.y + s.z * s.z);
+    const Vec3 h{s.x / len, s.y / len, s.z / len};
+    EXPECT_NEAR(brdf.Pdf(wi, wo), d.G1(wi) * d.D(h) / (4.0 * wi.z), 1e-12 * brdf.Pdf(wi, wo));
+}
+
 // ∫ D(m) cos θm dm = 1 (Heitz 2014, Eq 4).
 TEST(MicrofacetDistribution, ProjectedAreaIsOne) {
     const Alphas alphas[] = {{0.1, 0.1}, {0.3, 0.3}, {1.0, 1.0}, {0.1, 0.4}, {0.8, 0.25}};

@@ -10,6 +10,7 @@
 
 #include "brdf_test_util.h"
 #include "microscatter/core/error.h"
+#include "microscatter/spectral/ior.h"
 
 namespace microscatter::brdf {
 namespace {
@@ -181,6 +182,37 @@ TEST(RidgedBrdf, IsReciprocal) {
         }
     }
     EXPECT_GT(nonzero, 20);  // the check saw the lobe, not only zeros
+}
+
+// A dispersive index: at each wavelength the model is the one with the
+// constant index of that wavelength (N-BK7: 1.525 at 450 nm, 1.515 at 650 nm),
+// so blue reflects more than red; absorbing indices are refused.
+TEST(RidgedBrdf, UsesADispersiveIndexPerWavelength) {
+    RidgedParams p;
+    p.theta_r_deg = 10.0;
+    p.rho_d = 0.3;
+    p.ior = spectral::ParseIorSpec("bk7");
+    const RidgedBrdf dispersive(p);
+    const Vec3 wi = Dir(40.0, 90.0), wo = Dir(25.0, 250.0);
+    for (double nm : {450.0, 650.0}) {
+        RidgedParams c = p;
+        c.ior = nullptr;
+        c.eta = p.ior->RealIndex(nm);
+        const double expected = RidgedBrdf(c).Eval(wi, wo);
+        EXPECT_NEAR(dispersive.Eval(wi, wo, nm), expected, 1e-14 * expected) << nm;
+        EXPECT_GT(expected, 0.0);
+    }
+    const double f450 = dispersive.Eval(wi, wo, 450.0), f650 = dispersive.Eval(wi, wo, 650.0);
+    EXPECT_GT(f450, f650 * 1.001);
+    EXPECT_NE(dispersive.Describe().find("BK7"), std::string::npos);
+    RidgedParams metal = p;
+    metal.ior = spectral::ParseIorSpec("gold");
+    try {
+        RidgedBrdf brdf(metal);
+        ADD_FAILURE() << "gold accepted";
+    } catch (const InvalidArgument& e) {
+        EXPECT_NE(std::string(e.what()).find("dielectric"), std::string::npos) << e.what();
+    }
 }
 
 void ExpectRejected(RidgedParams p, const std::string& field) {

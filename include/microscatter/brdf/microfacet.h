@@ -9,11 +9,17 @@
 // surfaces", EGSR; Heitz 2014, "Understanding the masking-shadowing function in
 // microfacet-based BRDFs", JCGT 3(2)).
 //
-// Sampling (one Sample/Pdf pair, consistent with each other):
-//  - GGX: visible normals, Heitz 2018, "Sampling the GGX distribution of visible
-//    normals", JCGT 7(4). Pdf(wi, wo) = G1(wi) D(h) / (4 cos θi).
-//  - Beckmann: D(m)·cos θm (the Gaussian slope distribution sampled directly),
-//    NOT visible normals. Pdf(wi, wo) = D(h) cos θh / (4 |wo·h|).
+// Sampling (one Sample/Pdf pair, consistent with each other): visible normals
+// for both, so Pdf(wi, wo) = G1(wi) D(h) / (4 cos θi) and no drawn normal
+// faces away from wi.
+//  - GGX: Heitz 2018, "Sampling the GGX distribution of visible normals",
+//    JCGT 7(4).
+//  - Beckmann: Heitz & d'Eon 2014, "Importance sampling microfacet-based BSDFs
+//    using the distribution of visible normals", EGSR (the x slope by Newton–
+//    bisection on its CDF, after pbrt-v3's BeckmannSample11, to 1e-11). It
+//    replaces D(m)·cos θm sampling, which at α = 0.6, θi = 80° lost 43 % of
+//    its samples to back-facing normals and mirror directions below the
+//    horizon; visible normals lose 1.9 % there (microfacet_test.cpp).
 //  In both, a drawn m whose mirror direction falls below the horizon is lost
 //  (Sample returns empty), so ∫ Pdf dωo over the upper hemisphere is 1 minus
 //  that lost mass (a few per cent for rough surfaces at grazing incidence).
@@ -62,12 +68,12 @@ class MicrofacetDistribution {
     double G2(const Vec3& wi, const Vec3& wo, SmithMasking masking) const;
 
     // Draws a microfacet normal for the incident direction wi (wi.z > 0), u in
-    // [0, 1)²: visible normals for GGX, D(m)·cos θm for Beckmann (see above).
+    // [0, 1)², from the distribution of visible normals VisibleD (see above).
     Vec3 SampleNormal(const Vec3& wi, const std::array<double, 2>& u) const;
     // Density of SampleNormal per unit solid angle of m.
     double NormalPdf(const Vec3& wi, const Vec3& m) const;
     // Distribution of visible normals D_wi(m) = G1(wi) max(0, wi·m) D(m) / cos θi
-    // (Heitz 2014, Eq 38), whatever the sampler.
+    // (Heitz 2014, Eq 38), = NormalPdf.
     double VisibleD(const Vec3& wi, const Vec3& m) const;
 
   private:

@@ -11,9 +11,14 @@
 // directions tilted from m further towards +v.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "microscatter/brdf/brdf.h"
+
+namespace microscatter::spectral {
+class IorModel;
+}
 
 namespace microscatter::brdf {
 
@@ -23,6 +28,10 @@ struct RidgedParams {
     double alpha_v = 0.1;       // Beckmann roughness along v_m, > 0
     double eta = 1.5;           // relative refractive index of the polymer, > 0
     double rho_d = 0.5;         // diffuse reflectance ρd of the subsurface term, in [0, 1]
+    // A dispersive index (spectral::ParseIorSpec, e.g. "bk7"): when set, F_r
+    // at each call's wavelength uses its real index and eta is not used. It
+    // must be real-valued (a dielectric: the subsurface term needs one).
+    std::shared_ptr<const spectral::IorModel> ior;
 };
 
 // The pitch normal m = (0, sin θr, cos θr) for a ridge angle θr in radians.
@@ -47,8 +56,14 @@ double RidgedG1(const Vec3& w, double theta_r_rad);
 // anisotropic Beckmann distribution of Eq 3 about m, F_r the unpolarised
 // dielectric Fresnel reflectance (spectral::FresnelDielectric). Only the pitch
 // facets are modelled, as in C3: the ridge walls carry no lobe. f is
-// reciprocal (every factor is symmetric in ωi, ωo). The index is taken as
-// constant over wavelength.
+// reciprocal (every factor is symmetric in ωi, ωo). The index is eta at every
+// wavelength, or params.ior at the call's wavelength.
+//
+// Energy: D is normalised about m (∫ D(ωm)(ωm·m) dωm = 1, C3 Eq 3), so the
+// pitch facets reflect as if they covered cos θr of the macro-surface's
+// projected area; on the explicit sawtooth of App. A (walls ⊥ facets) they
+// cover cos²θr, so the model's reflectance is 1/cos θr times the mesh's
+// (+1.5 % at θr = 10°, +6.4 % at 20°; docs/tools/brdf.md, simulated_test.cpp).
 //
 // Sampling: with probability kLobeProbability a Beckmann normal about m
 // (density D(ωm)(ωm·m)) mirrors ωi, otherwise a cosine-weighted direction. A
@@ -62,7 +77,8 @@ class RidgedBrdf final : public Brdf {
     static constexpr double kLobeProbability = 0.75;
 
     // InvalidArgument (naming the parameter, its value and allowed range) for
-    // θr outside (0°, 90°), α ≤ 0, η ≤ 0, ρd outside [0, 1], or any non-finite value.
+    // θr outside (0°, 90°), α ≤ 0, η ≤ 0, ρd outside [0, 1], any non-finite
+    // value, or an ior that is not real-valued.
     explicit RidgedBrdf(const RidgedParams& params);
 
     std::string Describe() const override;
@@ -79,6 +95,7 @@ class RidgedBrdf final : public Brdf {
 
   private:
     double LobePdf(const Vec3& wi, const Vec3& wo) const;
+    double Eta(double wavelength_nm) const;
 
     RidgedParams params_;
     double theta_r_rad_;
