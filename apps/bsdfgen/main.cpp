@@ -16,6 +16,7 @@
 #include "microscatter/cli/cli.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
+#include "microscatter/core/strings.h"
 #include "microscatter/image/image.h"
 #include "microscatter/microgeom/io.h"
 #include "microscatter/microgeom/metrics.h"
@@ -574,7 +575,15 @@ int main(int argc, char** argv) {
                      "linear scale: f·exposure = 1 is white (0: auto)")
         ->capture_default_str();
     slice->add_flag("--raw", slice_raw, "ignore the file's normalisation");
-    slice->add_option("-o,--output", slice_out, "picture to write (.png)")->required();
+    double slice_wavelength = 0.0;
+    slice->add_option("--wavelength", slice_wavelength,
+                      "one wavelength (nm; the nearest in the file) instead of RGB over all");
+    slice
+        ->add_option("-o,--output", slice_out,
+                     "file to write: .png (picture), .exr (raw f of one wavelength, W x 2H, "
+                     "upper hemisphere on top) or .csv (raw values and bin directions, every "
+                     "wavelength)")
+        ->required();
 
     std::string info_path;
     bool info_json = false;
@@ -628,7 +637,39 @@ int main(int argc, char** argv) {
                 throw ms::InvalidArgument(
                     fmt::format("--term '{}': allowed total, direct, indirect", slice_term));
             }
-            ms::image::WriteImage(slice_out, bs::RenderSlicePicture(table, 0, opt));
+            const std::string ext = ms::LowerExtension(slice_out);
+            if (ext != ".png" && ext != ".exr" && ext != ".csv") {
+                throw ms::InvalidArgument(fmt::format(
+                    "-o {}: the extension picks the format: .png, .exr or .csv", slice_out));
+            }
+            std::size_t lambda = 0;
+            if (slice_wavelength > 0.0 || ext == ".exr") {
+                const double want = slice_wavelength > 0.0 ? slice_wavelength : 550.0;
+                for (std::size_t l = 1; l < table.wavelengths_nm.size(); ++l) {
+                    if (std::abs(table.wavelengths_nm[l] - want) <
+                        std::abs(table.wavelengths_nm[lambda] - want)) {
+                        lambda = l;
+                    }
+                }
+                std::cerr << fmt::format("bsdfgen: wavelength {} nm\n",
+                                         table.wavelengths_nm[lambda]);
+            }
+            if (ext == ".csv") {
+                ms::WriteFileAtomically(slice_out, bs::SliceCsv(table, 0, !slice_raw));
+            } else if (ext == ".exr") {
+                ms::image::WriteImage(slice_out,
+                                      bs::SliceValues(table, 0, lambda, opt.term, !slice_raw));
+            } else {
+                if (slice_wavelength > 0.0) {
+                    // The picture of that wavelength alone.
+                    bs::BsdfTable one = table;
+                    one.wavelengths_nm = {table.wavelengths_nm[lambda]};
+                    one.slices = {table.slices[lambda]};
+                    ms::image::WriteImage(slice_out, bs::RenderSlicePicture(one, 0, opt));
+                } else {
+                    ms::image::WriteImage(slice_out, bs::RenderSlicePicture(table, 0, opt));
+                }
+            }
             const auto& d = table.incident[0];
             std::cerr << fmt::format(
                 "bsdfgen: wrote {} (slice theta_i = {} deg, phi_i = {} deg{})\n", slice_out,

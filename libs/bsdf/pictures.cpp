@@ -369,4 +369,79 @@ image::ByteImage RenderSlicePicture(const BsdfTable& table, std::size_t incident
     return picture;
 }
 
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void CheckIndices(const BsdfTable& table, std::size_t incident_index,
+                  std::size_t wavelength_index) {
+    table.Validate();
+    if (incident_index >= table.incident.size()) {
+        throw InvalidArgument(fmt::format("incident direction {} is outside the table's {}",
+                                          incident_index, table.incident.size()));
+    }
+    if (wavelength_index >= table.wavelengths_nm.size()) {
+        throw InvalidArgument(fmt::format("wavelength {} is outside the table's {}",
+                                          wavelength_index, table.wavelengths_nm.size()));
+    }
+}
+
+}  // namespace
+
+std::string SliceCsv(const BsdfTable& table, std::size_t incident_index, bool apply_normalisation) {
+    CheckIndices(table, incident_index, 0);
+    const IncidentDirection& d = table.incident[incident_index];
+    std::string out = fmt::format(
+        "# {} ({}), mode {}, theta_i {} deg, phi_i {} deg{}, {}x{} bins a hemisphere, f in "
+        "1/sr{}\nhemisphere,i,j,x,y,z,theta_o_deg,phi_o_deg,inside",
+        table.metadata.geometry_source, table.metadata.material_description,
+        ModeName(table.metadata.mode), d.theta_deg, d.phi_deg, d.from_below ? " (from below)" : "",
+        table.grid.width, table.grid.height,
+        apply_normalisation ? " (normalised as the file says)" : " (raw)");
+    for (double nm : table.wavelengths_nm) {
+        out += fmt::format(",f_{0:g}nm,direct_{0:g}nm,indirect_{0:g}nm,stderr_{0:g}nm", nm);
+    }
+    out += '\n';
+    const std::size_t per = table.grid.bins_per_hemisphere();
+    for (std::size_t b = 0; b < table.grid.bin_count(); ++b) {
+        const Direction c = table.grid.Centre(b);
+        const std::size_t local = b % per;
+        const double theta = std::acos(std::clamp(std::abs(c.z), 0.0, 1.0)) * 180.0 / kPi;
+        double phi = std::atan2(c.y, c.x) * 180.0 / kPi;
+        if (phi < 0.0) phi += 360.0;
+        out += fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.4f},{:.4f},{}",
+                           b < per ? "upper" : "lower", local % std::size_t(table.grid.width),
+                           local / std::size_t(table.grid.width), c.x, c.y, c.z, theta, phi,
+                           table.grid.CentreInside(b) ? 1 : 0);
+        for (std::size_t l = 0; l < table.wavelengths_nm.size(); ++l) {
+            const Slice& s = table.At(incident_index, l);
+            const double k = apply_normalisation ? s.normalisation_factor : 1.0;
+            out +=
+                fmt::format(",{:.7g},{:.7g},{:.7g},{:.7g}", k * s.Value(b), k * double(s.direct[b]),
+                            k * double(s.indirect[b]), k * double(s.standard_error[b]));
+        }
+        out += '\n';
+    }
+    return out;
+}
+
+image::FloatImage SliceValues(const BsdfTable& table, std::size_t incident_index,
+                              std::size_t wavelength_index, SlicePictureOptions::Term term,
+                              bool apply_normalisation) {
+    CheckIndices(table, incident_index, wavelength_index);
+    const Slice& s = table.At(incident_index, wavelength_index);
+    const double k = apply_normalisation ? s.normalisation_factor : 1.0;
+    const int w = table.grid.width, h = table.grid.height;
+    image::FloatImage img(w, 2 * h, 1, 0.0f);
+    for (std::size_t b = 0; b < table.grid.bin_count(); ++b) {
+        const double v = term == SlicePictureOptions::Term::kDirect     ? double(s.direct[b])
+                         : term == SlicePictureOptions::Term::kIndirect ? double(s.indirect[b])
+                                                                        : s.Value(b);
+        const int x = int(b % std::size_t(w));
+        const int y = int(b / std::size_t(w));  // upper rows 0..h-1, then the lower hemisphere
+        img.at(x, y, 0) = static_cast<float>(k * v);
+    }
+    return img;
+}
+
 }  // namespace microscatter::bsdf

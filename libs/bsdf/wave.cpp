@@ -304,6 +304,25 @@ struct WaveSolver::Impl {
         return s <= 0.0 ? tile_w * tile_h : 2.0 * M_PI * s * s;
     }
 
+    // Distance along dir to where the ray leaves the slab box; face is
+    // 2·axis + (1 if through the maximum side), as path.h's MsBoxExit.
+    double BoxExit(V3 org, V3 dir, int& face) const {
+        double best = 1e300;
+        face = 4;
+        const double o[3] = {org.x, org.y, org.z};
+        const double d[3] = {dir.x, dir.y, dir.z};
+        for (int a = 0; a < 3; ++a) {
+            if (d[a] == 0.0) continue;
+            const double bound = d[a] > 0.0 ? scene.box_max[a] : scene.box_min[a];
+            const double t = (bound - o[a]) / d[a];
+            if (t < best) {
+                best = t;
+                face = 2 * a + (d[a] > 0.0 ? 1 : 0);
+            }
+        }
+        return best;
+    }
+
     // Whether a ray leaves the slab (through its top or bottom) without
     // meeting the surface; wraps at the tile's sides when periodic, and an
     // open patch has nothing beyond its sides.
@@ -315,18 +334,7 @@ struct WaveSolver::Impl {
         }
         for (int wraps = 0; wraps <= 64; ++wraps) {
             int face = 4;
-            double best = 1e300;
-            const double o[3] = {org.x, org.y, org.z};
-            const double d[3] = {dir.x, dir.y, dir.z};
-            for (int a = 0; a < 3; ++a) {
-                if (d[a] == 0.0) continue;
-                const double bound = d[a] > 0.0 ? scene.box_max[a] : scene.box_min[a];
-                const double t = (bound - o[a]) / d[a];
-                if (t < best) {
-                    best = t;
-                    face = 2 * a + (d[a] > 0.0 ? 1 : 0);
-                }
-            }
+            const double best = BoxExit(org, dir, face);
             if (best > 0.0) {
                 RTCIntersectContext context;
                 rtcInitIntersectContext(&context);
@@ -379,18 +387,7 @@ struct WaveSolver::Impl {
         V3 org{x - shift_x, y - shift_y, dir.z < 0.0 ? scene.box_max[2] : scene.box_min[2]};
         for (int wraps = 0; wraps <= 64; ++wraps) {
             int face = 4;
-            double best = 1e300;
-            const double o[3] = {org.x, org.y, org.z};
-            const double d[3] = {dir.x, dir.y, dir.z};
-            for (int a = 0; a < 3; ++a) {
-                if (d[a] == 0.0) continue;
-                const double bound = d[a] > 0.0 ? scene.box_max[a] : scene.box_min[a];
-                const double t = (bound - o[a]) / d[a];
-                if (t < best) {
-                    best = t;
-                    face = 2 * a + (d[a] > 0.0 ? 1 : 0);
-                }
-            }
+            const double best = BoxExit(org, dir, face);
             RTCIntersectContext context;
             rtcInitIntersectContext(&context);
             RTCRayHit rh;

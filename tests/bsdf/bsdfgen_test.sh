@@ -33,6 +33,14 @@ grep -q '"wavelength_nm": 450' "$work/ws.json" || fail "400:600:2 did not give 4
 grep -q '"reflected_direct": 0.50' "$work/ws.json" ||
     grep -q '"reflected_direct": 0.49' "$work/ws.json" ||
     fail "WS flat mirror: $(grep reflected_direct "$work/ws.json")"
+"$tool" slice "$work/ws.bsdf" --theta-i 0 -o "$work/ws.csv" 2>/dev/null || fail "slice to CSV"
+head -2 "$work/ws.csv" | tail -1 | grep -q "^hemisphere,i,j,x,y,z,theta_o_deg,phi_o_deg,inside,f_450nm" ||
+    fail "CSV header: $(head -2 "$work/ws.csv")"
+[ "$(wc -l <"$work/ws.csv")" -eq $((2 + 2 * 24 * 24)) ] || fail "CSV rows: $(wc -l <"$work/ws.csv")"
+"$tool" slice "$work/ws.bsdf" --theta-i 0 --wavelength 560 -o "$work/ws.exr" 2>"$work/exr.err" ||
+    fail "slice to EXR: $(cat "$work/exr.err")"
+grep -q "wavelength 550 nm" "$work/exr.err" || fail "EXR did not pick 550 nm: $(cat "$work/exr.err")"
+[ -s "$work/ws.exr" ] || fail "no EXR"
 
 # Bad input: exit 1, a message naming the problem, the old output untouched.
 cp "$work/flat.bsdf" "$work/keep.bsdf"

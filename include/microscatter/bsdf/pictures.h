@@ -62,4 +62,22 @@ SlicePictureLayout LayoutSlicePicture(const OutgoingGrid& grid,
 image::ByteImage RenderSlicePicture(const BsdfTable& table, std::size_t incident_index,
                                     const SlicePictureOptions& options = {});
 
+// The raw values of incident direction `incident_index`, for analysis
+// elsewhere: one CSV row per bin of both hemispheres,
+//   hemisphere,i,j,x,y,z,theta_o_deg,phi_o_deg,inside,
+//   then per wavelength L: f_L,direct_L,indirect_L,stderr_L (1/sr)
+// (x, y, z the bin centre's direction, inside 1 when it lies in the unit
+// disk; values scaled by the slice's normalisation when apply_normalisation).
+// A first comment line (#) describes the table. InvalidArgument as
+// RenderSlicePicture.
+std::string SliceCsv(const BsdfTable& table, std::size_t incident_index,
+                     bool apply_normalisation = true);
+
+// One wavelength's slice as a 1-channel float image of W × 2H pixels, the
+// upper hemisphere on top, in the bins' layout (OutgoingGrid): the term's raw
+// f in 1/sr, for an EXR file.
+image::FloatImage SliceValues(const BsdfTable& table, std::size_t incident_index,
+                              std::size_t wavelength_index, SlicePictureOptions::Term term,
+                              bool apply_normalisation = true);
+
 }  // namespace microscatter::bsdf
