@@ -12,6 +12,7 @@
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <random>
 
 #include "microscatter/bsdf/simulate.h"
 #include "microscatter/core/error.h"
@@ -468,4 +469,83 @@ TEST(Wave, MonteCarloAgreesWithTheFacetIntegralWithinItsStandardError) {
     const double omega = exact.grid.projected_solid_angle();
     EXPECT_LT(std::abs(diff) * omega, 5.0 * std::sqrt(se2) * omega + 0.02);
     EXPECT_GT(b.samples, 0u);
+}
+
+// A Gaussian random rough mirror (a periodic 4 µm tile, Sq 30 nm, correlation
+// 0.5 µm; normal incidence, λ = 500 nm): the coherent specular order carries
+// |c|² of the flux, c = ⟨e^{i q_z h}⟩ the projected-area mean over the tile
+// (at normal incidence the model's amplitude times dA is exactly dA′), which
+// for the ensemble is exp(−g/2), g = (4π Sq/λ)² (Beckmann & Spizzichino);
+// one tile holds only ~20 correlation areas, so the test compares with the
+// tile's own c, by a fine quadrature of its piecewise-linear surface: 2e-3
+// (the orders' peaks, 4.4 σ apart at the nearest-order split). The other
+// orders carry the rest of the flux.
+TEST(Wave, RoughSurfaceCoherentSpecularIsTheTilesMeanPhase) {
+    const double l = 4.0, sq = 0.03, corr = 0.5, lambda = 0.5;
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
+    struct Cos {
+        double kx, ky, phi;
+    };
+    std::vector<Cos> waves;
+    while (waves.size() < 200) {
+        const double kx = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
+        const double ky = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
+        if (kx != 0.0 || ky != 0.0) waves.push_back({kx, ky, phase(rng)});
+    }
+    const double a = sq * std::sqrt(2.0 / double(waves.size()));
+    auto height = [&](double x, double y) {
+        double z = 0.0;
+        for (const Cos& w : waves) z += std::cos(w.kx * x + w.ky * y + w.phi);
+        return a * z;
+    };
+    const int n = 32;
+    const mg::Mesh tile = Heightfield(height, l, l, n, n, true);
+    bs::SimulationOptions o = WaveOptions(0.0, 4.0, 47);
+    o.boundary = bs::Boundary::kPeriodic;
+    const auto t = bs::Simulate(tile, bs::Material::Mirror(1.0), o);
+    const bs::Slice& s = t.slices.at(0);
+    // The tile's mean phase over its triangles (the mesh's own heights, each
+    // triangle sampled at 136 points of a barycentric grid).
+    const double qz = 4 * kPi / lambda;
+    cd mean = 0.0;
+    double count = 0.0;
+    for (const auto& tri : tile.triangles) {
+        const auto& p0 = tile.positions[tri[0]];
+        const auto& p1 = tile.positions[tri[1]];
+        const auto& p2 = tile.positions[tri[2]];
+        const int m = 16;
+        for (int i = 0; i < m; ++i) {
+            for (int j = 0; i + j < m; ++j) {
+                const double u = (i + 1.0 / 3.0) / m, v = (j + 1.0 / 3.0) / m;
+                const double z = (1 - u - v) * p0.z + u * p1.z + v * p2.z;
+                mean += std::polar(1.0, qz * z);
+                count += 1.0;
+                if (i + j + 1 < m) {  // the upside-down cell beside it
+                    const double u2 = (i + 2.0 / 3.0) / m, v2 = (j + 2.0 / 3.0) / m;
+                    const double z2 = (1 - u2 - v2) * p0.z + u2 * p1.z + v2 * p2.z;
+                    mean += std::polar(1.0, qz * z2);
+                    count += 1.0;
+                }
+            }
+        }
+    }
+    mean /= count;
+    double coherent = 0.0, total = 0.0;
+    const double spacing = lambda / l;
+    for (std::size_t b = 0; b < t.grid.bins_per_hemisphere(); ++b) {
+        const bs::Direction d = t.grid.Centre(b);
+        const double e = s.Value(b) * t.grid.projected_solid_angle();
+        total += e;
+        if (std::lround(d.x / spacing) == 0 && std::lround(d.y / spacing) == 0) coherent += e;
+    }
+    EXPECT_NEAR(coherent, std::norm(mean), 2e-3);
+    EXPECT_NEAR(total, s.energy.reflected_direct, 1e-6);  // bins stored as float
+    EXPECT_NEAR(total, 1.0, 0.01);  // a mirror, slopes ~0.1: Kirchhoff conserves to ~1e-2
+    // And the tile is a fair draw: its coherent part lies within a factor 2 of
+    // the ensemble's exp(−g) (g = 0.57 here).
+    const double g = std::pow(4 * kPi * sq / lambda, 2);
+    EXPECT_GT(std::norm(mean), 0.5 * std::exp(-g));
+    EXPECT_LT(std::norm(mean), 2.0 * std::exp(-g));
 }
