@@ -8,3 +8,4 @@ microscatter_add_benchmark(NAME microgeom_io SOURCES microgeom_io_benchmark.cpp 
 microscatter_add_benchmark(NAME bsdf SOURCES bsdf_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom embree TBB::tbb)
 microscatter_add_benchmark(NAME brdf SOURCES brdf_benchmark.cpp DEPS microscatter::brdf)
 microscatter_add_benchmark(NAME mie SOURCES mie_benchmark.cpp DEPS microscatter::mie)
+microscatter_add_benchmark(NAME wave SOURCES wave_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom)

@@ -1,0 +1,224 @@
+// Speed and accuracy of the wave-optics first bounce (libs/bsdf/wave.cpp).
+//
+// * BM_GratingErrorVsTime: a sinusoidal mirror grating (period 2 µm,
+//   amplitude 50 nm, as a periodic tile of 24 chords; λ = 500 nm, θi = 20°,
+//   window σ = 2 µm, 25×25 bins) against the model's own order efficiencies
+//   by quadrature over one period (tests/bsdf/wave_test.cpp): the L1 error
+//   over the orders, for the facet integral at 1-4 directions per bin axis
+//   and for the thesis' Monte Carlo estimator at growing samples per bin.
+// * BM_RoughErrorVsTime: a Gaussian random rough mirror (8 µm periodic tile,
+//   Sq 40 nm, correlation 1 µm; θi = 30°, σ = 4 µm, 33×33 bins): the relative
+//   L2 error over the bins against the facet integral at 4 directions a bin
+//   axis, for both integrators.
+// * BM_WmSlice: one WM slice of the demo's HEMISPHERES glass patch at 8
+//   wavelengths and the thesis' 5 M samples (target: at most 10 s here),
+//   with the integrator --mode WM picks.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <complex>
+#include <map>
+#include <memory>
+#include <random>
+
+#include "microscatter/bsdf/simulate.h"
+#include "microscatter/microgeom/procedural.h"
+
+namespace bs = microscatter::bsdf;
+namespace mg = microscatter::microgeom;
+using cd = std::complex<double>;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A periodic heightfield tile z = h(x, y) on [0, l]² with n × n quads.
+mg::Mesh Tile(const std::function<double(double, double)>& h, double lx, double ly, int nx,
+              int ny) {
+    mg::Mesh mesh;
+    for (int j = 0; j <= ny; ++j) {
+        for (int i = 0; i <= nx; ++i) {
+            const double x = lx * i / nx, y = ly * j / ny;
+            mesh.positions.push_back(mg::Vec3f{float(x), float(y), float(h(x, y))});
+        }
+    }
+    auto at = [&](int i, int j) { return unsigned(j * (nx + 1) + i); };
+    for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+            mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    }
+    mesh.tiling.tile = mg::Box2{0.0, 0.0, lx, ly};
+    mesh.tiling.periodic = true;
+    mesh.source = "benchmark tile";
+    return mesh;
+}
+
+constexpr double kPeriod = 2.0, kAmplitude = 0.05, kLambda = 0.5, kTheta = 20.0;
+constexpr int kChords = 24;
+
+double GratingHeight(double x) { return kAmplitude * std::sin(2 * kPi * x / kPeriod); }
+
+// The model's order efficiency of the chord profile (wave.h's amplitudes, s
+// and p, at the local normal), by quadrature over one period.
+double OrderEfficiency(int m) {
+    const double si = std::sin(kTheta * kPi / 180), ci = std::cos(kTheta * kPi / 180);
+    const double xm = -si + m * kLambda / kPeriod, cm = std::sqrt(1 - xm * xm);
+    const double k = 2 * kPi / kLambda;
+    cd cs = 0.0, cp = 0.0;
+    const int per = 400, steps = kChords * per;
+    for (int q = 0; q < steps; ++q) {
+        const double x = kPeriod * (q + 0.5) / steps;
+        const int seg = q / per;
+        const double xa = kPeriod * seg / kChords, xb = kPeriod * (seg + 1) / kChords;
+        const double dh = (GratingHeight(xb) - GratingHeight(xa)) / (xb - xa);
+        const double h = GratingHeight(xa) + dh * (x - xa);
+        const double norm = std::sqrt(1 + dh * dh);
+        const double cos_i = (-dh * si + ci) / norm, mo = (-dh * xm + cm) / norm;
+        // Mirror R = 1: r_s = −1, r_p = +1.
+        const cd as = cos_i, ap = -mo;
+        const cd e = std::polar(1.0, -k * ((si + xm) * x + (ci + cm) * h)) * norm / double(steps);
+        cs += as * e;
+        cp += ap * e;
+    }
+    return 0.5 * (std::norm(cs) + std::norm(cp)) / (ci * cm);
+}
+
+bs::SimulationOptions WaveOptions(double theta, double sigma, int res, int integrator,
+                                  double level) {
+    bs::SimulationOptions o;
+    o.mode = bs::Mode::kWS;
+    o.incident = {bs::IncidentDirection{theta, 0.0}};
+    o.grid = bs::OutgoingGrid{res, res};
+    o.wavelengths_nm = {kLambda * 1000};
+    o.wave.coherence_sigma_um = sigma;
+    o.boundary = bs::Boundary::kPeriodic;
+    o.crease_deg = 0.0;
+    o.threads = 2;
+    if (integrator == 0) {
+        o.wave.integrator = bs::WaveIntegrator::kFacet;
+        o.wave.direction_subsamples = int(level);
+    } else {
+        o.wave.integrator = bs::WaveIntegrator::kMonteCarlo;
+        o.samples = std::uint64_t(level * res * res * kPi / 4);  // `level` samples per bin
+    }
+    return o;
+}
+
+void BM_GratingErrorVsTime(benchmark::State& state) {
+    static const mg::Mesh grating = [] {
+        return Tile([](double x, double) { return GratingHeight(x); }, kPeriod, kPeriod, kChords,
+                    1);
+    }();
+    static const std::vector<double> reference = [] {
+        std::vector<double> r;
+        for (int m = -4; m <= 4; ++m) r.push_back(OrderEfficiency(m));
+        return r;
+    }();
+    const int integrator = int(state.range(0));
+    const double level = double(state.range(1));
+    const bs::SimulationOptions o = WaveOptions(kTheta, 2.0, 25, integrator, level);
+    bs::BsdfTable t;
+    for (auto _ : state) t = bs::Simulate(grating, bs::Material::Mirror(1.0), o);
+    const bs::Slice& s = t.slices.at(0);
+    std::vector<double> e(9, 0.0);
+    const double x0 = -std::sin(kTheta * kPi / 180), spacing = kLambda / kPeriod;
+    for (std::size_t b = 0; b < t.grid.bins_per_hemisphere(); ++b) {
+        const bs::Direction d = t.grid.Centre(b);
+        const long m = std::lround((d.x - x0) / spacing);
+        if (std::abs(m) <= 4) e[std::size_t(m + 4)] += s.Value(b) * t.grid.projected_solid_angle();
+    }
+    double l1 = 0.0;
+    for (std::size_t m = 0; m < e.size(); ++m) {
+        const double xm = x0 + (double(m) - 4) * spacing;
+        if (std::abs(xm) < 0.9) l1 += std::abs(e[m] - reference[m]);
+    }
+    state.counters["l1_error"] = l1;
+    state.counters["seconds"] = s.seconds;
+    state.counters["samples"] = double(s.samples);
+}
+
+// A Gaussian random surface: a sum of 400 cosines with Gaussian-distributed
+// wave vectors on the tile's reciprocal lattice (correlation ℓ), scaled to Sq.
+mg::Mesh RoughTile() {
+    const double l = 8.0, sq = 0.04, corr = 1.0;
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
+    struct Wave {
+        double kx, ky, phi;
+    };
+    std::vector<Wave> waves;
+    while (waves.size() < 400) {
+        const double kx = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
+        const double ky = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
+        if (kx == 0.0 && ky == 0.0) continue;
+        waves.push_back({kx, ky, phase(rng)});
+    }
+    const double a = sq * std::sqrt(2.0 / double(waves.size()));
+    return Tile(
+        [&](double x, double y) {
+            double z = 0.0;
+            for (const Wave& w : waves) z += std::cos(w.kx * x + w.ky * y + w.phi);
+            return a * z;
+        },
+        l, l, 64, 64);
+}
+
+void BM_RoughErrorVsTime(benchmark::State& state) {
+    static const mg::Mesh rough = RoughTile();
+    static const bs::BsdfTable reference =
+        bs::Simulate(rough, bs::Material::Mirror(1.0), WaveOptions(30.0, 4.0, 33, 0, 4));
+    const int integrator = int(state.range(0));
+    const double level = double(state.range(1));
+    const bs::SimulationOptions o = WaveOptions(30.0, 4.0, 33, integrator, level);
+    bs::BsdfTable t;
+    for (auto _ : state) t = bs::Simulate(rough, bs::Material::Mirror(1.0), o);
+    const bs::Slice& s = t.slices.at(0);
+    const bs::Slice& r = reference.slices.at(0);
+    double num = 0.0, den = 0.0;
+    for (std::size_t b = 0; b < r.direct.size(); ++b) {
+        num += (s.Value(b) - r.Value(b)) * (s.Value(b) - r.Value(b));
+        den += r.Value(b) * r.Value(b);
+    }
+    state.counters["relative_l2_error"] = std::sqrt(num / den);
+    state.counters["seconds"] = s.seconds;
+    state.counters["samples"] = double(s.samples);
+}
+
+void BM_WmSlice(benchmark::State& state) {
+    static const mg::Mesh mesh =
+        mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
+    bs::SimulationOptions o;
+    o.mode = bs::Mode::kWM;
+    o.incident = {bs::IncidentDirection{30.0, 0.0}};
+    o.wavelengths_nm = {400, 443, 486, 529, 571, 614, 657, 700};
+    o.samples = 5'000'000;
+    o.threads = 2;
+    bs::BsdfTable t;
+    for (auto _ : state) t = bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
+    state.counters["triangles"] = double(mesh.triangle_count());
+    state.counters["wave_monte_carlo"] =
+        t.metadata.notes.find("Monte Carlo") != std::string::npos ? 1.0 : 0.0;
+    state.counters["samples_per_s"] = benchmark::Counter(
+        double(o.samples) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_GratingErrorVsTime)
+    ->ArgsProduct({{0}, {1, 2, 3, 4}})
+    ->ArgsProduct({{1}, {30, 100, 300, 1000, 3000, 10000}})
+    ->ArgNames({"integrator", "level"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_RoughErrorVsTime)
+    ->ArgsProduct({{0}, {1, 2, 3}})
+    ->ArgsProduct({{1}, {30, 100, 300, 1000, 3000}})
+    ->ArgNames({"integrator", "level"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_WmSlice)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+BENCHMARK_MAIN();
