@@ -200,18 +200,19 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
                                     plan.subsamples, plan.subsamples));
     } else {
         notes.push_back(fmt::format(
-            "wave optics: Monte Carlo, {} samples per bin (noise floor about 1/{} of the "
-            "patch's diffraction peak per bin)",
-            plan.updates, plan.updates));
+            "wave optics: Monte Carlo, {} samples per bin (|I|^2 without its noise floor, "
+            "clamped at 0; the standard error per bin falls as 1/sqrt(samples))",
+            plan.updates));
     }
     const std::size_t n_lambda = table.wavelengths_nm.size();
     const bool ws = options.mode == Mode::kWS;
-    double worst_gain = 0.0;
+    double worst_gain = 0.0, worst_noise = 0.0;
     for (std::size_t i = 0; i < table.incident.size(); ++i) {
         const std::uint64_t key = MsMix64(options.seed ^ MsMix64(0x7A5E0F11ull + i));
         const detail::WaveSlice w =
             solver.Compute(plan, table.incident[i], table.wavelengths_nm, table.grid, key);
         for (std::size_t l = 0; l < n_lambda; ++l) {
+            worst_noise = std::max(worst_noise, w.noise[l]);
             Slice& slice = table.At(i, l);
             const std::size_t bins = table.grid.bin_count();
             const double geometric_direct =
@@ -247,6 +248,14 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
             slice.normalisation_factor =
                 options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
         }
+    }
+    if (worst_noise > 0.1) {
+        notes.push_back(fmt::format(
+            "warning: wave optics by Monte Carlo: at {} samples per bin its noise carries {:.3g}x "
+            "the incident flux (removed only in expectation; the slice and its energy terms "
+            "are unreliable); the noise falls as 1/samples: raise --samples about {:.0f}-fold, "
+            "or use --integrator facet ({:.3g} phase evaluations a slice)",
+            plan.updates, worst_noise, std::ceil(worst_noise / 0.01), plan.facet_cost));
     }
     if (!ws) {
         notes.push_back(fmt::format(
@@ -460,7 +469,7 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
     const bool achromatic_material = material.wavelength_independent();
     if (!options.wavelengths_nm.empty()) {
         table.wavelengths_nm = options.wavelengths_nm;
-    } else if (achromatic_material) {
+    } else if (achromatic_material && !wave_mode) {
         table.wavelengths_nm = {550.0};
         table.metadata.achromatic = true;
         notes.push_back(
@@ -468,26 +477,28 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
             "geometric-optics result is the same at every wavelength)");
     } else {
         table.wavelengths_nm = spectral::SpectralSampling::Uniform().wavelengths_nm();
-        notes.push_back(fmt::format(
-            "wavelengths: {} bands over 380-780 nm (the material's index depends on wavelength)",
-            table.wavelengths_nm.size()));
+        notes.push_back(fmt::format("wavelengths: {} bands over 380-780 nm ({})",
+                                    table.wavelengths_nm.size(),
+                                    wave_mode ? "wave optics depends on the wavelength"
+                                              : "the material's index depends on wavelength"));
     }
     material.CheckWavelengths(table.wavelengths_nm.front(), table.wavelengths_nm.back());
     const std::size_t n_lambda = table.wavelengths_nm.size();
 
     // Geometric optics ignores diffraction, which shapes the scattering of
-    // features within some ten wavelengths (C5 §1, Fig. 1): say where the
+    // features within some ten wavelengths (C5 §1, Fig. 1; analyze.h takes 20
+    // for the choice of mode): say where the
     // patch stands. The median of microgeom's curvature diameters over the
     // turning edges: the 5 % quantile it uses for the smallest feature picks
     // up sharp creases (a cap meeting its base), which turn within one edge.
     const double feature_um = microgeom::SmallestFeatureFromCurvature(mesh, 0.5);
-    if (std::isfinite(feature_um)) {
+    if (std::isfinite(feature_um) && !wave_mode) {
         const double lambda_um = table.wavelengths_nm.back() * 1e-3;
         const double ratio = feature_um / lambda_um;
         notes.push_back(fmt::format(
             "features: typical curvature diameter {:.3g} um = {:.3g} wavelengths of {:.0f} nm{}",
             feature_um, ratio, table.wavelengths_nm.back(),
-            ratio < 10.0 ? "; at this scale diffraction matters and geometric optics (GS/GM) "
+            ratio < 20.0 ? "; at this scale diffraction matters and geometric optics (GS/GM) "
                            "omits it: the wave-optics modes (WS/WM) are the model for it"
                          : "; geometric optics is the model for it"));
     }
@@ -599,9 +610,10 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
             break;
         }
     }
-    if (achromatic_material && n_lambda > 1) {
+    if (achromatic_material && n_lambda > 1 && options.mode != Mode::kWS) {
         notes.push_back(fmt::format(
-            "wavelengths: one trace stands for all {} (the index does not depend on wavelength)",
+            "wavelengths: one path trace stands for all {} (the index does not depend on "
+            "wavelength)",
             n_lambda));
     }
 

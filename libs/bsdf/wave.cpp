@@ -695,6 +695,7 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
             break;
     }
     plan.cost = plan.integrator == WaveIntegrator::kFacet ? facet_cost : double(samples);
+    plan.facet_cost = facet_cost;
     return plan;
 }
 
@@ -721,6 +722,10 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
     out.standard_error.assign(n_lambda, std::vector<double>(grid.bin_count(), 0.0));
     out.reflected.assign(n_lambda, 0.0);
     out.transmitted.assign(n_lambda, 0.0);
+    out.noise.assign(n_lambda, 0.0);
+    std::vector<std::vector<double>> noise_bins(
+        plan.integrator == WaveIntegrator::kMonteCarlo ? n_lambda : 0,
+        std::vector<double>(grid.bin_count(), 0.0));
     std::atomic<std::uint64_t> rays{0}, evaluations{0};
 
     // f = n_o² |I|² / (λ² W2 cosθi |cosθo|).
@@ -1035,7 +1040,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                             }
                         }
                         for (std::size_t l = 0; l < n_lambda; ++l) {
-                            double value = 0.0, variance = 0.0;
+                            double value = 0.0, variance = 0.0, floor = 0.0;
                             for (std::size_t d = 0; d < n_dirs; ++d) {
                                 if (!inside[d] || count[d] < 2) continue;
                                 const double c = scale(bands[l], reflection, dirs[d].z);
@@ -1047,13 +1052,16 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                                     const double var_mean =
                                         std::max(0.0, sum2[at] / n - std::norm(mean)) / (n - 1.0);
                                     value += 0.5 * c * (std::norm(mean) - var_mean);
+                                    floor += 0.5 * c * var_mean;
                                     // Var(|mean|²) ≈ 2|I|²·var + var² for a complex mean.
                                     const double se2 =
                                         2.0 * std::norm(mean) * var_mean + var_mean * var_mean;
                                     variance += 0.25 * c * c * se2;
                                 }
                             }
-                            out.f[l][b] = value / double(n_dirs);
+                            // Unbiased but noisy: clamped so the BSDF stays >= 0.
+                            out.f[l][b] = std::max(0.0, value / double(n_dirs));
+                            noise_bins[l][b] = floor / double(n_dirs);
                             out.standard_error[l][b] = std::sqrt(variance) / double(n_dirs);
                         }
                     }
@@ -1071,6 +1079,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         for (std::size_t b = 0; b < grid.bin_count(); ++b) {
             const bool upper = b < per;
             (upper == upper_refl ? out.reflected[l] : out.transmitted[l]) += out.f[l][b] * omega;
+            if (!noise_bins.empty()) out.noise[l] += noise_bins[l][b] * omega;
         }
     }
     out.rays = rays.load();

@@ -22,6 +22,7 @@ struct WavePlan {
     int subsamples = 1;         // facet: directions per axis per bin
     std::uint64_t updates = 0;  // Monte Carlo: samples per bin
     double cost = 0.0;          // facet: evaluations; Monte Carlo: samples
+    double facet_cost = 0.0;    // what the facet integral would take (evaluations)
     std::string reason;
 };
 
@@ -32,6 +33,10 @@ struct WaveSlice {
     // Per wavelength: the fraction of the incident flux sent to the
     // reflection and transmission hemispheres (Σ f·4/(WH)).
     std::vector<double> reflected, transmitted;
+    // Monte Carlo: per wavelength, the energy of the estimator's noise floor
+    // (Σ over bins of the variance of its phasor means, as a flux fraction),
+    // which the debiasing removes only in expectation; 0 for the facet integral.
+    std::vector<double> noise;
     std::uint64_t rays = 0;
     std::uint64_t evaluations = 0;  // phase evaluations (facet) or samples (Monte Carlo)
     double seconds = 0.0;

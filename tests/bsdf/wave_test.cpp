@@ -469,6 +469,13 @@ TEST(Wave, MonteCarloAgreesWithTheFacetIntegralWithinItsStandardError) {
     const double omega = exact.grid.projected_solid_angle();
     EXPECT_LT(std::abs(diff) * omega, 5.0 * std::sqrt(se2) * omega + 0.02);
     EXPECT_GT(b.samples, 0u);
+    // Ten samples a bin: the noise swamps the slice, and the tool says so
+    // (at 3000 its floor, removed in expectation, is still about the flux:
+    // the peak is right, the faint background is noise).
+    o.samples = 10 * 812;
+    const auto poor = bs::Simulate(flat, bs::Material::Mirror(1.0), o);
+    EXPECT_NE(poor.metadata.notes.find("its noise carries"), std::string::npos)
+        << poor.metadata.notes;
 }
 
 // A Gaussian random rough mirror (a periodic 4 µm tile, Sq 30 nm, correlation
