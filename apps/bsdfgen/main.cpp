@@ -299,7 +299,7 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
                     "none (the whole patch is coherent) or a sigma such as 8.3um")
         ->capture_default_str();
     cmd->add_option("--coherence-sigma-um", a.coherence_sigma,
-                    "WS/WM: the window's sigma in um (instead of --coherence)");
+                    "WS/WM: the window's sigma in um, instead of --coherence (-1: unset)");
     cmd->add_option("--integrator", a.integrator,
                     "WS/WM: facet (closed-form phase integral per triangle), mc (the thesis' "
                     "Monte Carlo) or auto (facet when affordable)")
@@ -541,8 +541,9 @@ std::size_t NearestIncident(const bs::BsdfTable& table, double theta, double phi
 
 int main(int argc, char** argv) {
     CLI::App app{
-        "bsdfgen: tabulated BSDF of an explicit microgeometry by path tracing (geometric optics: "
-        "shadowing, masking, multiple scattering; thesis C5). Results are OpenEXR files "
+        "bsdfgen: tabulated BSDF of an explicit microgeometry (thesis C5): the first bounce by "
+        "scalar diffraction (WS/WM) or geometric optics (GS/GM), multiple scattering by path "
+        "tracing, the mode chosen for the surface (auto). Results are OpenEXR files "
         "(docs/formats/bsdf.md) with every slice, both hemispheres, per-bin errors and energy "
         "terms.",
         "bsdfgen"};

@@ -8,6 +8,7 @@
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/metrics.h"
 #include "microscatter/spectral/spectrum.h"
+#include "simulate_internal.h"
 
 namespace microscatter::bsdf {
 namespace {
@@ -34,10 +35,13 @@ constexpr double kGrazingDeg = 80.0;
 
 ModelAnalysis AnalyzeModel(const microgeom::Mesh& mesh, const Material& material,
                            const SimulationOptions& options, bool trace) {
-    SimulationOptions checked = options;
-    if (checked.mode == Mode::kAuto) checked.mode = Mode::kGM;
-    ValidateOptions(checked);
-    ValidateGeometry(mesh, checked);
+    ValidateOptions(options);
+    ValidateGeometry(mesh, options);
+    return detail::AnalyzeChecked(mesh, material, options, trace);
+}
+
+ModelAnalysis detail::AnalyzeChecked(const microgeom::Mesh& mesh, const Material& material,
+                                     const SimulationOptions& options, bool trace) {
     ModelAnalysis a;
     std::vector<double> wavelengths = options.wavelengths_nm;
     if (wavelengths.empty()) {
@@ -110,7 +114,7 @@ ModelAnalysis AnalyzeModel(const microgeom::Mesh& mesh, const Material& material
 
     bool multiple = options.mode == Mode::kGM || options.mode == Mode::kWM;
     if (trace) {
-        SimulationOptions gs = checked;
+        SimulationOptions gs = options;
         gs.mode = Mode::kGS;
         gs.samples = 65536;
         gs.grid = OutgoingGrid{8, 8};
@@ -118,7 +122,7 @@ ModelAnalysis AnalyzeModel(const microgeom::Mesh& mesh, const Material& material
         gs.target_error = 0.0;
         gs.time_budget_s = 0.0;
         gs.progress = nullptr;
-        const BsdfTable t = Simulate(mesh, material, gs);
+        const BsdfTable t = SimulateChecked(mesh, material, gs);
         // GS ends a path at its second interaction and counts it as not traced.
         a.multiple_weight = 0.0;
         for (const Slice& s : t.slices) {

@@ -17,6 +17,7 @@
 #include "microscatter/spectral/fresnel.h"
 #include "microscatter/spectral/spectrum.h"
 #include "shading_normals.h"
+#include "simulate_internal.h"
 #include "wave_internal.h"
 
 namespace microscatter::bsdf {
@@ -436,19 +437,22 @@ void ValidateGeometry(const microgeom::Mesh& mesh, const SimulationOptions& opti
 
 BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                    const SimulationOptions& options) {
-    if (options.mode == Mode::kAuto) {
-        // The cheapest adequate mode (analyze.h), its reasons first in the notes.
-        const ModelAnalysis analysis = AnalyzeModel(mesh, material, options, true);
-        SimulationOptions resolved = options;
-        resolved.mode = analysis.recommended;
-        BsdfTable t = Simulate(mesh, material, resolved);
-        std::string head = fmt::format("mode: auto chose {}", ModeName(analysis.recommended));
-        for (const std::string& r : analysis.reasons) head += "\nmode: " + r;
-        t.metadata.notes = head + (t.metadata.notes.empty() ? "" : "\n") + t.metadata.notes;
-        return t;
-    }
     ValidateOptions(options);
     ValidateGeometry(mesh, options);
+    if (options.mode != Mode::kAuto) return detail::SimulateChecked(mesh, material, options);
+    // The cheapest adequate mode (analyze.h), its reasons first in the notes.
+    const ModelAnalysis analysis = detail::AnalyzeChecked(mesh, material, options, true);
+    SimulationOptions resolved = options;
+    resolved.mode = analysis.recommended;
+    BsdfTable t = detail::SimulateChecked(mesh, material, resolved);
+    std::string head = fmt::format("mode: auto chose {}", ModeName(analysis.recommended));
+    for (const std::string& r : analysis.reasons) head += "\nmode: " + r;
+    t.metadata.notes = head + (t.metadata.notes.empty() ? "" : "\n") + t.metadata.notes;
+    return t;
+}
+
+BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& material,
+                                  const SimulationOptions& options) {
     const bool wave_mode = options.mode == Mode::kWS || options.mode == Mode::kWM;
     if (wave_mode && material.kind() != MaterialKind::kDielectric) {
         for (const auto& d : options.incident) {
@@ -701,7 +705,8 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
 
     if (wave_mode) {
         AddWaveOptics(scene, material, options, table, notes);
-        for (const std::string& w : AnalyzeModel(mesh, material, options, false).warnings) {
+        for (const std::string& w :
+             detail::AnalyzeChecked(mesh, material, options, false).warnings) {
             notes.push_back("warning: " + w);
         }
     }
