@@ -844,10 +844,6 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                                 const double n_o = reflection ? bd.n1 : bd.n2;
                                 // Q = k1 − k2 = −k0 (n1 ωi + n_o ωo).
                                 const double c1 = -bd.k0 * bd.n1, c2 = -bd.k0 * n_o;
-                                for (std::size_t v = 0; v < vertices.size(); ++v) {
-                                    theta[v] = c1 * vertex_wi[v] + c2 * vertex_wo[v];
-                                    phasor[v] = std::polar(1.0, theta[v]);
-                                }
                                 const double qx = c1 * wi.x + c2 * wo.x;
                                 const double qy = c1 * wi.y + c2 * wo.y;
                                 const double qz = c1 * wi.z + c2 * wo.z;
