@@ -125,20 +125,26 @@ mg::Mesh GenerateFromSpec(const std::string& spec) {
 std::string Fraction(double v) { return fmt::format("{:.4f}", v); }
 
 void PrintSliceTable(const bs::BsdfTable& table) {
+    // The wave-optics modes add their coherent part and C5 Eq 20's f_lost.
+    const bool wave = table.metadata.mode == bs::Mode::kWS || table.metadata.mode == bs::Mode::kWM;
     std::cout << fmt::format(
-        "{:>7} {:>7} {:>5} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>8} {:>7}\n", "theta_i",
+        "{:>7} {:>7} {:>5} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>8} {:>7}{}\n", "theta_i",
         "phi_i", "side", "lambda", "reflected", "transm.", "absorbed", "lost", "rel.err", "samples",
-        "Mrays", "seconds");
+        "Mrays", "seconds", wave ? fmt::format(" {:>9} {:>9}", "coherent", "f_lost") : "");
     for (const bs::Slice& s : table.slices) {
         const auto& e = s.energy;
         std::cout << fmt::format(
             "{:>7.2f} {:>7.2f} {:>5} {:>7.1f} {:>9} {:>9} {:>9} {:>9} {:>9.2e} {:>10} {:>8.2f} "
-            "{:>7.2f}\n",
+            "{:>7.2f}{}\n",
             s.incident.theta_deg, s.incident.phi_deg, s.incident.from_below ? "below" : "above",
             s.wavelength_nm, Fraction(e.reflected()), Fraction(e.transmitted()),
             Fraction(e.absorbed), Fraction(e.lost() + e.not_traced),
             std::max(s.relative_error_dssf, s.relative_error_peak), s.samples, double(s.rays) / 1e6,
-            s.seconds);
+            s.seconds,
+            wave ? fmt::format(" {:>9} {:>9.3f}",
+                               Fraction(s.wave.coherent_reflected + s.wave.coherent_transmitted),
+                               s.wave.lost())
+                 : "");
     }
 }
 
@@ -164,7 +170,13 @@ nlohmann::json TableJson(const bs::BsdfTable& table) {
                           {"samples", s.samples},
                           {"rays", s.rays},
                           {"seconds", s.seconds},
-                          {"normalisation_factor", s.normalisation_factor}});
+                          {"normalisation_factor", s.normalisation_factor},
+                          {"wave",
+                           {{"coherent_reflected", s.wave.coherent_reflected},
+                            {"coherent_transmitted", s.wave.coherent_transmitted},
+                            {"masked_wave", s.wave.masked_wave},
+                            {"masked_geometric", s.wave.masked_geometric},
+                            {"lost", s.wave.lost()}}}});
     }
     return {{"generator", m.generator},
             {"created", m.created},
@@ -569,7 +581,10 @@ int main(int argc, char** argv) {
     slice->add_option("--phi-i", slice_phi, "incident azimuth (deg)")->capture_default_str();
     slice->add_flag("--below", slice_below, "the slice for light from below");
     slice->add_flag("--log", slice_log, "log2 false colour over 2^-10..2^10 (C5 Fig. 5)");
-    slice->add_option("--term", slice_term, "total, direct (one interaction) or indirect")
+    slice
+        ->add_option("--term", slice_term,
+                     "total, direct (one interaction), indirect, or (modes WS, WM) coherent "
+                     "(the specular far field of the mean surface) or incoherent (the rest)")
         ->capture_default_str();
     slice
         ->add_option("--exposure", slice_exposure,
@@ -630,13 +645,14 @@ int main(int argc, char** argv) {
                                   : bs::SlicePictureOptions::Scale::kLinearRgb;
             opt.exposure = slice_exposure;
             opt.apply_normalisation = !slice_raw;
-            if (slice_term == "direct")
-                opt.term = bs::SlicePictureOptions::Term::kDirect;
-            else if (slice_term == "indirect")
-                opt.term = bs::SlicePictureOptions::Term::kIndirect;
-            else if (slice_term != "total") {
-                throw ms::InvalidArgument(
-                    fmt::format("--term '{}': allowed total, direct, indirect", slice_term));
+            opt.term = bs::ParseSliceTerm(slice_term);
+            if ((opt.term == bs::SlicePictureOptions::Term::kCoherent ||
+                 opt.term == bs::SlicePictureOptions::Term::kIncoherent) &&
+                table.slices.front().coherent.empty()) {
+                throw ms::InvalidArgument(fmt::format(
+                    "--term {}: {} was made in mode {}; the coherent and incoherent parts exist "
+                    "for the wave-optics modes WS and WM",
+                    slice_term, slice_path, bs::ModeName(table.metadata.mode)));
             }
             const std::string ext = ms::LowerExtension(slice_out);
             if (ext != ".png" && ext != ".exr" && ext != ".csv") {

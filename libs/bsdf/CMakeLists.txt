@@ -23,7 +23,7 @@ else()
 endif()
 microscatter_add_library(NAME bsdf
     SOURCES ${bsdf_sources}
-    EMBED kernels/path.h kernels/bvh.h kernels/trace.cl
+    EMBED kernels/path.h kernels/bvh.h kernels/trace.cl kernels/phase.h kernels/wave.cl
     PUBLIC_DEPS microscatter::core microscatter::microgeom microscatter::spectral microscatter::image
     PRIVATE_DEPS ${bsdf_private_deps})
 target_include_directories(microscatter_bsdf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

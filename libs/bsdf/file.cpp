@@ -1,7 +1,8 @@
 // The BSDF file of docs/formats/bsdf.md: a multi-part OpenEXR file through
 // OpenImageIO. Part k = SliceIndex(incident, wavelength) is a W × 2H FLOAT
 // image whose pixel (x, y) is bin y·W + x (upper hemisphere rows 0..H-1, lower
-// rows H..2H-1), with channels "direct", "indirect" and "stderr"; its header
+// rows H..2H-1), with channels "direct", "indirect" and "stderr" (and
+// "coherent" from the wave-optics modes); its header
 // holds the slice's numbers as JSON ("microscatter:slice") and part 0's header
 // also the table's ("microscatter:table"). OpenEXR keeps every part's header
 // at the start of the file and an offset table per part, so the summary reads
@@ -37,6 +38,8 @@ constexpr const char* kSliceAttribute = "microscatter:slice";
 // The channels in the order they are written (OpenEXR stores them sorted by
 // name, which this order already is); a reader looks them up by name.
 constexpr const char* kChannelNames[3] = {"direct", "indirect", "stderr"};
+// Written before them when the slices have it (modes WS and WM); optional.
+constexpr const char* kCoherentChannel = "coherent";
 
 std::string OiioMessage(std::string message) {
     while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) {
@@ -110,7 +113,13 @@ json SliceToJson(const Slice& s, std::size_t incident_index, std::size_t wavelen
                 {"seconds", s.seconds},
                 {"relative_error_dssf", s.relative_error_dssf},
                 {"relative_error_peak", s.relative_error_peak},
-                {"normalisation_factor", s.normalisation_factor}};
+                {"normalisation_factor", s.normalisation_factor},
+                {"wave",
+                 {{"coherent_reflected", s.wave.coherent_reflected},
+                  {"coherent_transmitted", s.wave.coherent_transmitted},
+                  {"masked_wave", s.wave.masked_wave},
+                  {"masked_geometric", s.wave.masked_geometric},
+                  {"lost", s.wave.lost()}}}};
 }
 
 // Compact JSON; bytes that are not UTF-8 (a command line can hold any) become
@@ -308,6 +317,14 @@ void SliceFromJson(const std::string& path, const std::string& part_name, const 
     slice.relative_error_dssf = r.Get<double>(root, "", "relative_error_dssf");
     slice.relative_error_peak = r.Get<double>(root, "", "relative_error_peak");
     slice.normalisation_factor = r.Get<double>(root, "", "normalisation_factor");
+    // Files before the wave terms have none (all zero).
+    if (root.contains("wave")) {
+        const json& wave = r.Field(root, "", "wave");
+        slice.wave.coherent_reflected = r.Get<double>(wave, "wave", "coherent_reflected");
+        slice.wave.coherent_transmitted = r.Get<double>(wave, "wave", "coherent_transmitted");
+        slice.wave.masked_wave = r.Get<double>(wave, "wave", "masked_wave");
+        slice.wave.masked_geometric = r.Get<double>(wave, "wave", "masked_geometric");
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -447,15 +464,17 @@ class BsdfReader {
             throw DataError(fmt::format("{}: cannot read the bins of {} ({})", path_, where,
                                         OiioMessage(input_->geterror())));
         }
-        std::vector<float>* targets[3] = {&slice.direct, &slice.indirect, &slice.standard_error};
-        for (int c = 0; c < 3; ++c) {
-            std::vector<float>& target = *targets[c];
+        auto copy = [&](int c, std::vector<float>& target) {
             target.resize(bins);
             for (std::size_t b = 0; b < bins; ++b) {
-                target[b] = pixels[b * static_cast<std::size_t>(nchannels) +
-                                   static_cast<std::size_t>(channel[c])];
+                target[b] =
+                    pixels[b * static_cast<std::size_t>(nchannels) + static_cast<std::size_t>(c)];
             }
-        }
+        };
+        std::vector<float>* targets[3] = {&slice.direct, &slice.indirect, &slice.standard_error};
+        for (int c = 0; c < 3; ++c) copy(channel[c], *targets[c]);
+        const int coherent = spec.channelindex(kCoherentChannel);
+        if (coherent >= 0) copy(coherent, slice.coherent);
     }
 
     const std::string& path_;
@@ -491,8 +510,12 @@ void WriteBsdfFile(const std::string& path, const BsdfTable& table) {
     specs.reserve(table.slices.size());
     for (std::size_t k = 0; k < table.incident.size(); ++k) {
         for (std::size_t w = 0; w < table.wavelengths_nm.size(); ++w) {
-            OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::FLOAT);
-            spec.channelnames.assign(std::begin(kChannelNames), std::end(kChannelNames));
+            const bool coherent = !table.At(k, w).coherent.empty();
+            OIIO::ImageSpec spec(width, height, coherent ? 4 : 3, OIIO::TypeDesc::FLOAT);
+            spec.channelnames.clear();
+            if (coherent) spec.channelnames.emplace_back(kCoherentChannel);
+            spec.channelnames.insert(spec.channelnames.end(), std::begin(kChannelNames),
+                                     std::end(kChannelNames));
             // Lossless; the empty bins outside the unit disk compress to little.
             spec.attribute("compression", "zip");
             spec.attribute("oiio:subimagename", PartName(k, w));
@@ -517,7 +540,7 @@ void WriteBsdfFile(const std::string& path, const BsdfTable& table) {
     if (!output->open(out.temp_path(), static_cast<int>(specs.size()), specs.data())) {
         throw IoError(fmt::format("{}: cannot write: {}", path, OiioMessage(output->geterror())));
     }
-    std::vector<float> pixels(table.grid.bin_count() * 3);
+    std::vector<float> pixels(table.grid.bin_count() * 4);
     for (std::size_t part = 0; part < specs.size(); ++part) {
         if (part > 0 &&
             !output->open(out.temp_path(), specs[part], OIIO::ImageOutput::AppendSubimage)) {
@@ -526,10 +549,12 @@ void WriteBsdfFile(const std::string& path, const BsdfTable& table) {
             throw IoError(fmt::format("{}: cannot write part {}: {}", path, part, message));
         }
         const Slice& slice = table.slices[part];
+        const std::size_t n = slice.coherent.empty() ? 3 : 4, first = n - 3;
         for (std::size_t b = 0; b < table.grid.bin_count(); ++b) {
-            pixels[3 * b + 0] = slice.direct[b];
-            pixels[3 * b + 1] = slice.indirect[b];
-            pixels[3 * b + 2] = slice.standard_error[b];
+            if (first > 0) pixels[n * b] = slice.coherent[b];
+            pixels[n * b + first] = slice.direct[b];
+            pixels[n * b + first + 1] = slice.indirect[b];
+            pixels[n * b + first + 2] = slice.standard_error[b];
         }
         if (!output->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) {
             const std::string message = OiioMessage(output->geterror());

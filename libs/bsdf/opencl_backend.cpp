@@ -20,6 +20,7 @@
 #include <mutex>
 #include <new>
 #include <numeric>
+#include <stdexcept>
 #include <string_view>
 #include <utility>
 
@@ -29,6 +30,7 @@
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
 #include "microscatter/core/strings.h"
+#include "wave_internal.h"
 
 namespace microscatter::bsdf::detail {
 namespace {
@@ -251,50 +253,48 @@ const DeviceEntry& SelectDevice(const std::vector<DeviceEntry>& devices, const s
         fmt::format("OpenCL: no device matches \"{}\"; the devices are:{}", spec, listing()));
 }
 
-// The kernel program's text: trace.cl with its lines `#include "bvh.h"` and
-// `#include "path.h"` replaced by those files, embedded at build time or read
-// from $MICROSCATTER_KERNEL_DIR (for iterating on the kernels without a
-// rebuild). #line directives keep the build log's line numbers per file.
-std::string KernelSource() {
-    std::string bvh_h, path_h, trace_cl;
+// A kernel program's text: `main_name` (trace.cl or wave.cl) with each line
+// `#include "X"` replaced by X's text, X one of `headers`; all embedded at
+// build time or read from $MICROSCATTER_KERNEL_DIR (for iterating on the
+// kernels without a rebuild). #line directives keep the build log's line
+// numbers per file.
+std::string KernelSource(const std::string& main_name,
+                         const std::vector<std::pair<std::string, std::string_view>>& files) {
     const char* dir = std::getenv("MICROSCATTER_KERNEL_DIR");
-    if (dir != nullptr && dir[0] != '\0') {
-        bvh_h = ReadFileToString(std::string(dir) + "/bvh.h");
-        path_h = ReadFileToString(std::string(dir) + "/path.h");
-        trace_cl = ReadFileToString(std::string(dir) + "/trace.cl");
-    } else {
-        bvh_h = std::string(embedded::bvh_h());
-        path_h = std::string(embedded::path_h());
-        trace_cl = std::string(embedded::trace_cl());
-    }
+    auto text_of = [&](const std::string& name) -> std::string {
+        for (const auto& [file, embedded_text] : files) {
+            if (file != name) continue;
+            if (dir != nullptr && dir[0] != '\0')
+                return ReadFileToString(std::string(dir) + "/" + name);
+            return std::string(embedded_text);
+        }
+        throw std::logic_error(fmt::format("OpenCL kernel {} is not embedded", name));
+    };
+    const std::string main_text = text_of(main_name);
     std::string source;
     std::size_t line_number = 0;
     std::size_t begin = 0;
-    while (begin < trace_cl.size()) {
-        std::size_t end = trace_cl.find('\n', begin);
-        if (end == std::string::npos) end = trace_cl.size();
-        const std::string_view line(trace_cl.data() + begin, end - begin);
+    while (begin < main_text.size()) {
+        std::size_t end = main_text.find('\n', begin);
+        if (end == std::string::npos) end = main_text.size();
+        const std::string_view line(main_text.data() + begin, end - begin);
         ++line_number;
-        const std::string* included = nullptr;
-        std::string_view name;
         if (line.rfind("#include", 0) == 0) {
-            if (line == "#include \"bvh.h\"") {
-                included = &bvh_h;
-                name = "bvh.h";
-            } else if (line == "#include \"path.h\"") {
-                included = &path_h;
-                name = "path.h";
-            } else {
-                throw RuntimeFailure(
-                    fmt::format("OpenCL kernel trace.cl line {}: only #include \"bvh.h\" and "
-                                "#include \"path.h\" are supported, not: {}",
-                                line_number, line));
+            std::string included;
+            for (const auto& entry : files) {
+                if (entry.first != main_name && line == "#include \"" + entry.first + "\"") {
+                    included = entry.first;
+                }
             }
-        }
-        if (included != nullptr) {
-            source += fmt::format("#line 1 \"{}\"\n", name);
-            source += *included;
-            source += fmt::format("\n#line {} \"trace.cl\"\n", line_number + 1);
+            if (included.empty()) {
+                throw RuntimeFailure(
+                    fmt::format("OpenCL kernel {} line {}: only the project's kernel headers "
+                                "may be included, not: {}",
+                                main_name, line_number, line));
+            }
+            source += fmt::format("#line 1 \"{}\"\n", included);
+            source += text_of(included);
+            source += fmt::format("\n#line {} \"{}\"\n", line_number + 1, main_name);
         } else {
             source.append(line);
             source += '\n';
@@ -302,6 +302,56 @@ std::string KernelSource() {
         begin = end + 1;
     }
     return source;
+}
+
+std::string TraceKernelSource() {
+    return KernelSource("trace.cl", {{"trace.cl", embedded::trace_cl()},
+                                     {"bvh.h", embedded::bvh_h()},
+                                     {"path.h", embedded::path_h()}});
+}
+
+std::string WaveKernelSource() {
+    return KernelSource("wave.cl",
+                        {{"wave.cl", embedded::wave_cl()}, {"phase.h", embedded::phase_h()}});
+}
+
+// The program of `source` built for `device`; RuntimeFailure with the build
+// log if it does not build.
+Program BuildProgram(cl_context context, cl_device_id device, const std::string& source,
+                     const char* name, const std::string& description, const char* options) {
+    const char* text = source.c_str();
+    const std::size_t length = source.size();
+    cl_int status = CL_SUCCESS;
+    Program program(clCreateProgramWithSource(context, 1, &text, &length, &status));
+    Check(status, "clCreateProgramWithSource");
+    status = clBuildProgram(program.get(), 1, &device, options, nullptr, nullptr);
+    if (status != CL_SUCCESS) {
+        std::string log;
+        std::size_t size = 0;
+        if (clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &size) ==
+            CL_SUCCESS) {
+            log.resize(size);
+            clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, size, log.data(),
+                                  nullptr);
+            while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
+        }
+        throw RuntimeFailure(
+            fmt::format("OpenCL: clBuildProgram failed for {} on {}: {} ({}); "
+                        "build log:\n{}",
+                        name, description, ClErrorName(status), status, log));
+    }
+    return program;
+}
+
+// The largest power of two work-group size up to `wanted` that `kernel` allows on `device`.
+std::size_t LocalSize(cl_kernel kernel, cl_device_id device, std::size_t wanted) {
+    std::size_t allowed = 0;
+    Check(clGetKernelWorkGroupInfo(kernel, device, CL_KERNEL_WORK_GROUP_SIZE, sizeof(allowed),
+                                   &allowed, nullptr),
+          "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
+    std::size_t local = wanted;
+    while (local > 1 && local > allowed) local /= 2;
+    return local;
 }
 
 // --- BVH construction with Embree's builder (rtcBuildBVH) -------------------
@@ -596,38 +646,14 @@ class OpenClBackend final : public TraceBackend {
 
   private:
     void BuildKernel() {
-        const std::string source = KernelSource();
-        const char* text = source.c_str();
-        const std::size_t length = source.size();
+        program_ = BuildProgram(context_.get(), device_, TraceKernelSource(), "trace.cl",
+                                description_, kBuildOptions);
         cl_int status = CL_SUCCESS;
-        program_ = Program(clCreateProgramWithSource(context_.get(), 1, &text, &length, &status));
-        Check(status, "clCreateProgramWithSource");
-        status = clBuildProgram(program_.get(), 1, &device_, kBuildOptions, nullptr, nullptr);
-        if (status != CL_SUCCESS) {
-            std::string log;
-            std::size_t size = 0;
-            if (clGetProgramBuildInfo(program_.get(), device_, CL_PROGRAM_BUILD_LOG, 0, nullptr,
-                                      &size) == CL_SUCCESS) {
-                log.resize(size);
-                clGetProgramBuildInfo(program_.get(), device_, CL_PROGRAM_BUILD_LOG, size,
-                                      log.data(), nullptr);
-                while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
-            }
-            throw RuntimeFailure(
-                fmt::format("OpenCL: clBuildProgram failed for trace.cl on {}: {} "
-                            "({}); build log:\n{}",
-                            description_, ClErrorName(status), status, log));
-        }
         kernel_ = Kernel(clCreateKernel(program_.get(), "trace_pass", &status));
         Check(status, "clCreateKernel(trace_pass)");
         // The fixed local size, unless the device allows fewer work-items
         // for this kernel (then the largest power of two it allows).
-        std::size_t allowed = 0;
-        Check(clGetKernelWorkGroupInfo(kernel_.get(), device_, CL_KERNEL_WORK_GROUP_SIZE,
-                                       sizeof(allowed), &allowed, nullptr),
-              "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
-        local_size_ = kLocalSize;
-        while (local_size_ > 1 && local_size_ > allowed) local_size_ /= 2;
+        local_size_ = LocalSize(kernel_.get(), device_, kLocalSize);
     }
 
     // A read-only buffer holding `bytes` bytes of `data` (at least one
@@ -692,7 +718,118 @@ class OpenClBackend final : public TraceBackend {
     std::mutex mutex_;
 };
 
+// The facet integral's phasor sums (kernels/wave.cl) on an OpenCL device.
+class OpenClWaveKernel final : public WaveKernel {
+  public:
+    explicit OpenClWaveKernel(const std::string& device_spec) {
+        const std::vector<DeviceEntry> devices = EnumerateDevices();
+        const DeviceEntry& entry = SelectDevice(devices, device_spec);
+        device_ = entry.device;
+        description_ = fmt::format("{} ({}), {} compute units", entry.device_name,
+                                   entry.platform_name, entry.compute_units);
+        cl_device_fp_config fp64 = 0;
+        Check(clGetDeviceInfo(device_, CL_DEVICE_DOUBLE_FP_CONFIG, sizeof(fp64), &fp64, nullptr),
+              "clGetDeviceInfo(CL_DEVICE_DOUBLE_FP_CONFIG)");
+        if (fp64 == 0) {
+            throw RuntimeFailure(fmt::format(
+                "OpenCL: {} has no double precision (cl_khr_fp64), which the wave-optics facet "
+                "integral needs (phases of 10^3-10^4 rad); use --backend embree or another "
+                "--device",
+                description_));
+        }
+        cl_int status = CL_SUCCESS;
+        const cl_context_properties properties[] = {
+            CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(entry.platform), 0};
+        context_ = Context(clCreateContext(properties, 1, &device_, nullptr, nullptr, &status));
+        Check(status, "clCreateContext");
+        queue_ = Queue(clCreateCommandQueue(context_.get(), device_, 0, &status));
+        Check(status, "clCreateCommandQueue");
+        program_ = BuildProgram(context_.get(), device_, WaveKernelSource(), "wave.cl",
+                                description_, kBuildOptions);
+        kernel_ = Kernel(clCreateKernel(program_.get(), "wave_rows", &status));
+        Check(status, "clCreateKernel(wave_rows)");
+        local_size_ = LocalSize(kernel_.get(), device_, kLocalSize);
+    }
+
+    std::string device() const override { return description_; }
+
+    void Evaluate(const WaveRows& work, std::vector<MsCx>& out) override {
+        const MsWaveParams& p = work.params;
+        if (p.n_sub <= 0 || p.n_lambda <= 0 ||
+            work.facets.size() != static_cast<std::size_t>(p.n_facets) ||
+            work.amplitudes.size() !=
+                work.facets.size() * 2 * static_cast<std::size_t>(p.n_lambda) ||
+            work.k.size() != 3 * static_cast<std::size_t>(p.n_lambda)) {
+            throw std::logic_error("OpenCL wave kernel: inconsistent WaveRows");
+        }
+        const std::size_t items = work.rows.size() * static_cast<std::size_t>(p.n_sub) *
+                                  static_cast<std::size_t>(p.n_sub) *
+                                  static_cast<std::size_t>(p.n_lambda);
+        out.assign(2 * items, MsCxMake(0.0, 0.0));
+        if (items == 0) return;
+        if (items > std::numeric_limits<cl_uint>::max() / 2) {
+            throw InvalidArgument(fmt::format(
+                "OpenCL wave kernel: {} work-items in one batch, more than 32-bit ids allow",
+                items));
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        Buffer facets = Upload(work.facets.data(), work.facets.size() * sizeof(MsWaveFacet));
+        Buffer amplitudes =
+            Upload(work.amplitudes.data(), work.amplitudes.size() * sizeof(MsWaveAmplitude));
+        Buffer kf = Upload(work.k.data(), work.k.size() * sizeof(double));
+        Buffer list = Upload(work.list.data(), work.list.size() * sizeof(std::uint32_t));
+        Buffer rows = Upload(work.rows.data(), work.rows.size() * sizeof(MsWaveRow));
+        cl_int status = CL_SUCCESS;
+        Buffer result(clCreateBuffer(context_.get(), CL_MEM_WRITE_ONLY, 2 * items * sizeof(MsCx),
+                                     nullptr, &status));
+        Check(status, "clCreateBuffer(wave output)");
+        const cl_uint n_items = static_cast<cl_uint>(items);
+        cl_kernel k = kernel_.get();
+        cl_mem args[6] = {facets.get(), amplitudes.get(), kf.get(),
+                          list.get(),   rows.get(),       result.get()};
+        Check(clSetKernelArg(k, 0, sizeof(MsWaveParams), &p), "clSetKernelArg(params)");
+        Check(clSetKernelArg(k, 1, sizeof(cl_mem), &args[0]), "clSetKernelArg(facets)");
+        Check(clSetKernelArg(k, 2, sizeof(cl_mem), &args[1]), "clSetKernelArg(amplitudes)");
+        Check(clSetKernelArg(k, 3, sizeof(cl_mem), &args[2]), "clSetKernelArg(k)");
+        Check(clSetKernelArg(k, 4, sizeof(cl_mem), &args[3]), "clSetKernelArg(list)");
+        Check(clSetKernelArg(k, 5, sizeof(cl_mem), &args[4]), "clSetKernelArg(rows)");
+        Check(clSetKernelArg(k, 6, sizeof(cl_uint), &n_items), "clSetKernelArg(n_items)");
+        Check(clSetKernelArg(k, 7, sizeof(cl_mem), &args[5]), "clSetKernelArg(out)");
+        const std::size_t global = (items + local_size_ - 1) / local_size_ * local_size_;
+        Check(clEnqueueNDRangeKernel(queue_.get(), k, 1, nullptr, &global, &local_size_, 0, nullptr,
+                                     nullptr),
+              "clEnqueueNDRangeKernel(wave_rows)");
+        Check(clEnqueueReadBuffer(queue_.get(), result.get(), CL_TRUE, 0, 2 * items * sizeof(MsCx),
+                                  out.data(), 0, nullptr, nullptr),
+              "clEnqueueReadBuffer(wave output)");
+    }
+
+  private:
+    Buffer Upload(const void* data, std::size_t bytes) {
+        cl_int status = CL_SUCCESS;
+        const bool copy = data != nullptr && bytes > 0;
+        Buffer buffer(clCreateBuffer(
+            context_.get(), CL_MEM_READ_ONLY | (copy ? CL_MEM_COPY_HOST_PTR : 0),
+            std::max<std::size_t>(bytes, 16), copy ? const_cast<void*>(data) : nullptr, &status));
+        Check(status, "clCreateBuffer(wave input)");
+        return buffer;
+    }
+
+    cl_device_id device_ = nullptr;
+    std::string description_;
+    Context context_;
+    Queue queue_;
+    Program program_;
+    Kernel kernel_;
+    std::size_t local_size_ = kLocalSize;
+    std::mutex mutex_;
+};
+
 }  // namespace
+
+std::unique_ptr<WaveKernel> MakeOpenClWaveKernel(const std::string& device) {
+    return std::make_unique<OpenClWaveKernel>(device);
+}
 
 bool OpenClAvailable() { return true; }
 

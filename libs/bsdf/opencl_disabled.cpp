@@ -2,6 +2,7 @@
 // (MICROSCATTER_ENABLE_OPENCL=OFF): callers learn why there is no device.
 #include "backend.h"
 #include "microscatter/core/error.h"
+#include "wave_internal.h"
 
 namespace microscatter::bsdf::detail {
 namespace {
@@ -14,6 +15,10 @@ bool OpenClAvailable() { return false; }
 
 std::unique_ptr<TraceBackend> MakeOpenClBackend(const TraceScene& /*scene*/,
                                                 const std::string& /*device*/) {
+    throw RuntimeFailure(kNoOpenCl);
+}
+
+std::unique_ptr<WaveKernel> MakeOpenClWaveKernel(const std::string& /*device*/) {
     throw RuntimeFailure(kNoOpenCl);
 }
 

@@ -217,19 +217,7 @@ image::ByteImage RenderSlicePicture(const BsdfTable& table, std::size_t incident
         const Slice& slice = table.At(incident_index, w);
         const double factor = options.apply_normalisation ? slice.normalisation_factor : 1.0;
         for (std::size_t b = 0; b < bins; ++b) {
-            double v = 0.0;
-            switch (options.term) {
-                case SlicePictureOptions::Term::kTotal:
-                    v = slice.Value(b);
-                    break;
-                case SlicePictureOptions::Term::kDirect:
-                    v = slice.direct[b];
-                    break;
-                case SlicePictureOptions::Term::kIndirect:
-                    v = slice.indirect[b];
-                    break;
-            }
-            values[b * n_wavelengths + w] = v * factor;
+            values[b * n_wavelengths + w] = TermValue(slice, b, options.term) * factor;
         }
     }
 
@@ -388,6 +376,39 @@ void CheckIndices(const BsdfTable& table, std::size_t incident_index,
 
 }  // namespace
 
+SlicePictureOptions::Term ParseSliceTerm(std::string_view name) {
+    using Term = SlicePictureOptions::Term;
+    if (name == "total") return Term::kTotal;
+    if (name == "direct") return Term::kDirect;
+    if (name == "indirect") return Term::kIndirect;
+    if (name == "coherent") return Term::kCoherent;
+    if (name == "incoherent") return Term::kIncoherent;
+    throw InvalidArgument(fmt::format(
+        "--term '{}': allowed total, direct, indirect, coherent, incoherent", std::string(name)));
+}
+
+double TermValue(const Slice& slice, std::size_t bin, SlicePictureOptions::Term term) {
+    using Term = SlicePictureOptions::Term;
+    if ((term == Term::kCoherent || term == Term::kIncoherent) && slice.coherent.empty()) {
+        throw InvalidArgument(
+            "the coherent and incoherent terms exist for the wave-optics modes (WS, WM) only; "
+            "this slice was made by geometric optics");
+    }
+    switch (term) {
+        case Term::kTotal:
+            return slice.Value(bin);
+        case Term::kDirect:
+            return slice.direct[bin];
+        case Term::kIndirect:
+            return slice.indirect[bin];
+        case Term::kCoherent:
+            return slice.coherent[bin];
+        case Term::kIncoherent:
+            return std::max(0.0, slice.Value(bin) - double(slice.coherent[bin]));
+    }
+    return 0.0;
+}
+
 std::string SliceCsv(const BsdfTable& table, std::size_t incident_index, bool apply_normalisation) {
     CheckIndices(table, incident_index, 0);
     const IncidentDirection& d = table.incident[incident_index];
@@ -398,8 +419,10 @@ std::string SliceCsv(const BsdfTable& table, std::size_t incident_index, bool ap
         ModeName(table.metadata.mode), d.theta_deg, d.phi_deg, d.from_below ? " (from below)" : "",
         table.grid.width, table.grid.height,
         apply_normalisation ? " (normalised as the file says)" : " (raw)");
+    const bool coherent = !table.At(incident_index, 0).coherent.empty();
     for (double nm : table.wavelengths_nm) {
         out += fmt::format(",f_{0:g}nm,direct_{0:g}nm,indirect_{0:g}nm,stderr_{0:g}nm", nm);
+        if (coherent) out += fmt::format(",coherent_{0:g}nm", nm);
     }
     out += '\n';
     const std::size_t per = table.grid.bins_per_hemisphere();
@@ -419,6 +442,7 @@ std::string SliceCsv(const BsdfTable& table, std::size_t incident_index, bool ap
             out +=
                 fmt::format(",{:.7g},{:.7g},{:.7g},{:.7g}", k * s.Value(b), k * double(s.direct[b]),
                             k * double(s.indirect[b]), k * double(s.standard_error[b]));
+            if (coherent) out += fmt::format(",{:.7g}", k * double(s.coherent[b]));
         }
         out += '\n';
     }
@@ -434,9 +458,7 @@ image::FloatImage SliceValues(const BsdfTable& table, std::size_t incident_index
     const int w = table.grid.width, h = table.grid.height;
     image::FloatImage img(w, 2 * h, 1, 0.0f);
     for (std::size_t b = 0; b < table.grid.bin_count(); ++b) {
-        const double v = term == SlicePictureOptions::Term::kDirect     ? double(s.direct[b])
-                         : term == SlicePictureOptions::Term::kIndirect ? double(s.indirect[b])
-                                                                        : s.Value(b);
+        const double v = TermValue(s, b, term);
         const int x = int(b % std::size_t(w));
         const int y = int(b / std::size_t(w));  // upper rows 0..h-1, then the lower hemisphere
         img.at(x, y, 0) = static_cast<float>(k * v);

@@ -186,9 +186,14 @@ int PassGrid(std::uint64_t samples) {
 // direct fractions; in WS what the first bounce does not send out (higher
 // orders, masked light) counts as not traced.
 void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
-                   const SimulationOptions& options, BsdfTable& table,
+                   const SimulationOptions& options, BackendKind backend, BsdfTable& table,
                    std::vector<std::string>& notes) {
-    const detail::WaveSolver solver(scene, material, options.wave, options.threads);
+    std::unique_ptr<detail::WaveKernel> kernel;
+    if (backend == BackendKind::kOpenCl)
+        kernel = detail::MakeOpenClWaveKernel(options.opencl_device);
+    const std::string sums_on = kernel ? "OpenCL, " + kernel->device() : std::string("the host");
+    const detail::WaveSolver solver(scene, material, options.wave, options.threads,
+                                    std::move(kernel));
     const detail::WavePlan plan = solver.Plan(table.wavelengths_nm, table.grid, options.samples);
     const double sigma = options.wave.coherence_sigma_um;
     notes.push_back(fmt::format(
@@ -197,8 +202,10 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
                     : std::string("no coherence window (the whole footprint is coherent)"),
         plan.reason));
     if (plan.integrator == WaveIntegrator::kFacet) {
-        notes.push_back(fmt::format("wave optics: facet integral, {}x{} directions per bin",
-                                    plan.subsamples, plan.subsamples));
+        notes.push_back(
+            fmt::format("wave optics: facet integral, {}x{} directions per bin, phasor sums on {}",
+                        plan.subsamples, plan.subsamples, sums_on));
+        if (!plan.warning.empty()) notes.push_back("warning: " + plan.warning);
     } else {
         notes.push_back(fmt::format(
             "wave optics: Monte Carlo, {} samples per bin (|I|^2 without its noise floor, "
@@ -207,7 +214,7 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
     }
     const std::size_t n_lambda = table.wavelengths_nm.size();
     const bool ws = options.mode == Mode::kWS;
-    double worst_gain = 0.0, worst_noise = 0.0;
+    double worst_gain = 0.0, worst_noise = 0.0, worst_lost = 0.0;
     for (std::size_t i = 0; i < table.incident.size(); ++i) {
         const std::uint64_t key = MsMix64(options.seed ^ MsMix64(0x7A5E0F11ull + i));
         const detail::WaveSlice w =
@@ -233,6 +240,15 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
                 slice.standard_error[b] = static_cast<float>(
                     std::sqrt(se_go * se_go + w.standard_error[l][b] * w.standard_error[l][b]));
             }
+            slice.coherent.resize(bins);
+            for (std::size_t b = 0; b < bins; ++b) {
+                slice.coherent[b] = static_cast<float>(w.coherent[l][b]);
+            }
+            slice.wave.coherent_reflected = w.coherent_reflected[l];
+            slice.wave.coherent_transmitted = w.coherent_transmitted[l];
+            slice.wave.masked_wave = w.masked_wave[l];
+            slice.wave.masked_geometric = w.masked_geometric[l];
+            worst_lost = std::max(worst_lost, std::abs(slice.wave.lost()));
             slice.energy.reflected_direct = w.reflected[l];
             slice.energy.transmitted_direct = w.transmitted[l];
             slice.energy_standard_error.reflected_direct = 0.0;
@@ -258,6 +274,13 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
             "or use --integrator facet ({:.3g} phase evaluations a slice)",
             plan.updates, worst_noise, std::ceil(worst_noise / 0.01), plan.facet_cost));
     }
+    notes.push_back(fmt::format(
+        "wave optics: masked diffracted light the model omits (C5 Eq 20, f_lost): up to {:.3g} "
+        "of the incident flux{}",
+        worst_lost,
+        worst_lost > 0.05 ? " -- large: the multiple-scattering term misses diffraction into "
+                            "masked directions, treat WM's indirect term with care here"
+                          : ""));
     if (!ws) {
         notes.push_back(fmt::format(
             "wave optics: the first bounce's energy differs from geometric optics' by up to "
@@ -704,7 +727,7 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
     }
 
     if (wave_mode) {
-        AddWaveOptics(scene, material, options, table, notes);
+        AddWaveOptics(scene, material, options, choice.kind, table, notes);
         for (const std::string& w :
              detail::AnalyzeChecked(mesh, material, options, false).warnings) {
             notes.push_back("warning: " + w);

@@ -74,6 +74,15 @@ void ValidateSlice(const Slice& s, const OutgoingGrid& grid, const std::string& 
     CheckBins(s.direct, bins, where + ".direct");
     CheckBins(s.indirect, bins, where + ".indirect");
     CheckBins(s.standard_error, bins, where + ".standard_error");
+    // The wave modes' coherent part: none, or one value per bin.
+    if (!s.coherent.empty()) CheckBins(s.coherent, bins, where + ".coherent");
+    for (const double v : {s.wave.coherent_reflected, s.wave.coherent_transmitted,
+                           s.wave.masked_wave, s.wave.masked_geometric}) {
+        if (!std::isfinite(v) || v < 0.0) {
+            throw DataError(
+                fmt::format("{}.wave has a term {}; must be finite and >= 0", where, v));
+        }
+    }
     if (!std::isfinite(s.wavelength_nm) || s.wavelength_nm <= 0.0) {
         throw DataError(
             fmt::format("{}.wavelength_nm is {}; must be finite and > 0", where, s.wavelength_nm));

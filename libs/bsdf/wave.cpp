@@ -73,77 +73,20 @@ double ParseCoherence(std::string_view text) {
     return value;
 }
 
-namespace {
-
-// E(γ) = ∫_0^1 e^{iγu} du = (e^{iγ} − 1)/(iγ) for complex γ, series below
-// |γ| = 1e-3 (there the closed form loses digits; the terms kept reach 1e-13).
-cd PhaseSegment(cd g, cd eg) {
-    if (std::norm(g) < 1e-6) {
-        const cd ig(-g.imag(), g.real());  // iγ
-        return 1.0 + ig / 2.0 + ig * ig / 6.0 + ig * ig * ig / 24.0;
-    }
-    return (eg - 1.0) / cd(-g.imag(), g.real());
-}
-
-}  // namespace
-
 std::complex<double> TrianglePhaseIntegral(std::complex<double> alpha, std::complex<double> beta) {
-    // Symmetric in α and β: order them so |β| ≥ |α|; then |β| ≥ |α − β|/2 and
-    // J = (e^{iβ} E(α − β) − E(α)) / (iβ) divides by the largest of the three.
-    if (std::norm(alpha) > std::norm(beta)) std::swap(alpha, beta);
-    const cd i(0.0, 1.0);
-    if (std::norm(beta) < 1e-6) {
-        // All small: Σ_n i^n h_n(α, β)/(n + 2)!, h_n the complete homogeneous
-        // polynomial (∫ u^a v^b over the simplex = a! b!/(a + b + 2)!).
-        const cd h1 = alpha + beta;
-        const cd h2 = alpha * alpha + alpha * beta + beta * beta;
-        const cd h3 = h1 * (alpha * alpha + beta * beta);
-        return 0.5 + i * h1 / 6.0 - h2 / 24.0 - i * h3 / 120.0;
-    }
-    const cd ea = std::exp(i * alpha);
-    const cd eb = std::exp(i * beta);
-    return (eb * PhaseSegment(alpha - beta, std::exp(i * (alpha - beta))) -
-            PhaseSegment(alpha, ea)) /
-           (i * beta);
+    // The shared facet integral (kernels/phase.h) with the imaginary parts as
+    // envelopes: e^{i(x + iy)} = e^{−y}·e^{ix}.
+    const MsCx j = MsFacetPhaseIntegral(alpha.real(), beta.real(), alpha.imag(), beta.imag(),
+                                        std::exp(-alpha.imag()), std::exp(-beta.imag()),
+                                        MsCxPolar(alpha.real()), MsCxPolar(beta.real()));
+    return {j.re, j.im};
 }
 
 namespace detail {
 namespace {
 
-// c = a/b without the inf/NaN handling of the library's complex division
-// (b is never zero or infinite here).
-inline cd Divide(cd a, cd b) {
-    const double d = 1.0 / (b.real() * b.real() + b.imag() * b.imag());
-    return cd((a.real() * b.real() + a.imag() * b.imag()) * d,
-              (a.imag() * b.real() - a.real() * b.imag()) * d);
-}
-inline cd TimesI(cd a) { return cd(-a.imag(), a.real()); }
-
-// TrianglePhaseIntegral(α + i·g1, β + i·g2) for the hot loop of the facet
-// integral, given the envelopes e1 = e^{−g1}, e2 = e^{−g2} and the unit
-// phasors ua = e^{iα}, ub = e^{iβ} (from the vertices' phases): no sincos, no
-// complex exp, magnitudes compared squared. Same branches and series.
-cd FacetPhaseIntegral(double alpha, double beta, double g1, double g2, double e1, double e2, cd ua,
-                      cd ub) {
-    cd a(alpha, g1), b(beta, g2);
-    if (std::norm(a) > std::norm(b)) {
-        std::swap(a, b);
-        std::swap(e1, e2);
-        std::swap(ua, ub);
-    }
-    if (std::norm(b) < 1e-6) return TrianglePhaseIntegral(a, b);
-    const cd ea = e1 * ua, eb = e2 * ub;
-    // e^{i(a − b)} = e^{ia}·e^{−ib}: unit parts multiply, envelopes divide.
-    const cd eab = (e1 / e2) * (ua * std::conj(ub));
-    auto segment = [](cd g, cd eg) {
-        if (std::norm(g) < 1e-6) {
-            const cd ig = TimesI(g);
-            return 1.0 + ig / 2.0 + ig * ig / 6.0 + ig * ig * ig / 24.0;
-        }
-        return Divide(eg - 1.0, TimesI(g));
-    };
-    return Divide(eb * segment(a - b, eab) - segment(a, ea), TimesI(b));
-}
+inline MsCx ToMs(cd c) { return MsCxMake(c.real(), c.imag()); }
+inline cd FromMs(MsCx c) { return {c.re, c.im}; }
 
 using Clock = std::chrono::steady_clock;
 
@@ -164,6 +107,14 @@ V3 Cross(V3 a, V3 b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 V3 ToV3(const microgeom::Vec3f& p) { return {double(p.x), double(p.y), double(p.z)}; }
+
+// Direction with direction cosines (x, y) in a hemisphere; false outside the disk.
+bool FromCosines(double x, double y, double zsign, V3& d) {
+    const double r2 = x * x + y * y;
+    if (r2 >= 1.0) return false;
+    d = {x, y, zsign * std::sqrt(1.0 - r2)};
+    return true;
+}
 
 // Amplitude coefficients at a facet's own angle of incidence (cos_i), light
 // from the medium of index n1 onto n2, per polarisation: the complex
@@ -227,18 +178,30 @@ FacetFresnel LookUp(const std::vector<FacetFresnel>& table, double cos_i) {
 
 // The amplitudes a of wave.h, s and p, for reflection (observer on the
 // incident side) or transmission, for a facet of normal m (toward the light)
-// with cos_i = m·ωi and mo = m·ωo.
+// with cos_i = m·ωi, as a(mo) = A + B·mo (mo = m·ωo), times `scale`.
+MsWaveAmplitude AmplitudeCoefficients(bool reflection, const FacetFresnel& fr, double cos_i,
+                                      double scale) {
+    MsWaveAmplitude out{};
+    if (reflection) {
+        out.a_s = ToMs((1.0 - fr.r_s) * (0.5 * cos_i * scale));
+        out.b_s = ToMs((1.0 + fr.r_s) * (-0.5 * scale));
+        out.a_p = ToMs((1.0 - fr.r_p) * (0.5 * cos_i * scale));
+        out.b_p = ToMs((1.0 + fr.r_p) * (-0.5 * scale));
+        return out;
+    }
+    if (fr.cos_t <= 0.0) return out;
+    const double obliquity = std::sqrt(cos_i / fr.cos_t) * 0.5 * scale;
+    out.a_s = MsCxMake(std::sqrt(fr.t_s) * obliquity * fr.cos_t, 0.0);
+    out.b_s = MsCxMake(-std::sqrt(fr.t_s) * obliquity, 0.0);
+    out.a_p = MsCxMake(std::sqrt(fr.t_p) * obliquity * fr.cos_t, 0.0);
+    out.b_p = MsCxMake(-std::sqrt(fr.t_p) * obliquity, 0.0);
+    return out;
+}
 struct Amplitudes {
     cd s, p;
 };
-Amplitudes Amplitude(bool reflection, const FacetFresnel& fr, double cos_i, double mo) {
-    if (reflection) {
-        return {0.5 * ((1.0 - fr.r_s) * cos_i - (1.0 + fr.r_s) * mo),
-                0.5 * ((1.0 - fr.r_p) * cos_i - (1.0 + fr.r_p) * mo)};
-    }
-    if (fr.cos_t <= 0.0) return {0.0, 0.0};
-    const double obliquity = std::sqrt(cos_i / fr.cos_t) * 0.5 * (fr.cos_t - mo);
-    return {std::sqrt(fr.t_s) * obliquity, std::sqrt(fr.t_p) * obliquity};
+Amplitudes Amplitude(const MsWaveAmplitude& c, double mo) {
+    return {FromMs(c.a_s) + FromMs(c.b_s) * mo, FromMs(c.a_p) + FromMs(c.b_p) * mo};
 }
 
 }  // namespace
@@ -250,11 +213,13 @@ struct WaveSolver::Impl {
     int threads;
     mutable EmbreeScene embree;
     mutable tbb::task_arena arena;
+    std::unique_ptr<WaveKernel> kernel;     // null: the facet sums on the host
     double center_x = 0.0, center_y = 0.0;  // the window's centre (footprint centre)
     double tile_w = 0.0, tile_h = 0.0;
 
-    Impl(const TraceScene& s, const Material& m, const WaveOptions& o, int t)
-        : scene(s), material(m), options(o), threads(t), embree(*s.mesh) {
+    Impl(const TraceScene& s, const Material& m, const WaveOptions& o, int t,
+         std::unique_ptr<WaveKernel> k)
+        : scene(s), material(m), options(o), threads(t), embree(*s.mesh), kernel(std::move(k)) {
         arena.initialize(threads);
         center_x = 0.5 * (double(s.footprint[0]) + double(s.footprint[2]));
         center_y = 0.5 * (double(s.footprint[1]) + double(s.footprint[3]));
@@ -303,6 +268,26 @@ struct WaveSolver::Impl {
         const double s = Sigma();
         return s <= 0.0 ? tile_w * tile_h : 2.0 * M_PI * s * s;
     }
+
+    // W̃(q_t) = ∫ w(x) e^{i q_t·x} dA' over the plane (the Gaussian; without
+    // a window the footprint's rectangle): the far field of a flat
+    // interface of unit amplitude, which the coherent part scales.
+    cd WindowTransform(double qx, double qy) const {
+        const double s = Sigma();
+        const double phase = qx * center_x + qy * center_y;
+        if (s > 0.0) {
+            return std::polar(2.0 * M_PI * s * s * std::exp(-0.5 * s * s * (qx * qx + qy * qy)),
+                              phase);
+        }
+        auto sinc = [](double u) { return std::abs(u) < 1e-8 ? 1.0 : std::sin(u) / u; };
+        return std::polar(tile_w * tile_h * sinc(0.5 * qx * tile_w) * sinc(0.5 * qy * tile_h),
+                          phase);
+    }
+
+    // What the facet sum of an MS_WAVE_MEAN row is divided by to give the
+    // mean χ: ∫ w² dA' on an open patch, the tile's area on a periodic one
+    // (there the mean is the tile's).
+    double MeanNorm() const { return Lattice() ? tile_w * tile_h : WindowPower(); }
 
     // Distance along dir to where the ray leaves the slab box; face is
     // 2·axis + (1 if through the maximum side), as path.h's MsBoxExit.
@@ -565,7 +550,10 @@ struct WaveSolver::Impl {
 
     // Finest angular scale of |I|² in direction cosines (the spacing that
     // resolves a diffraction peak), and the number of directions per bin axis.
-    int AutoSubsamples(const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid) const {
+    // needed: the number before the cap of 8 (above it, peaks are narrower
+    // than the directions sample them).
+    int AutoSubsamples(const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
+                       int* needed = nullptr) const {
         double n_max = 1.0;
         for (double nm : wavelengths_nm) {
             n_max = std::max({n_max, material.OutsideIndex(nm),
@@ -588,15 +576,156 @@ struct WaveSolver::Impl {
             spacing = 0.5 * lambda / length;
         }
         const double bin = 2.0 / std::min(grid.width, grid.height);
-        return std::clamp(int(std::ceil(bin / spacing)), 1, 8);
+        const int n = int(std::min(std::ceil(bin / spacing), 1e6));
+        if (needed != nullptr) *needed = n;
+        return std::clamp(n, 1, 8);
+    }
+
+    // The host's evaluator of WaveRows (wave_internal.h): per row, direction
+    // and wavelength each corner's phase once (shared by the facets that
+    // meet there; so the facet integral needs no sincos), then the facets' sum.
+    void EvaluateRows(const WaveRows& work, const std::vector<V3>& vertices,
+                      const std::vector<double>& vertex_wi,
+                      const std::vector<std::array<std::uint32_t, 3>>& corners,
+                      std::vector<MsCx>& out) const {
+        const MsWaveParams& p = work.params;
+        const std::size_t n_sub = std::size_t(p.n_sub), n_dirs = n_sub * n_sub;
+        const std::size_t n_lambda = std::size_t(p.n_lambda), n_facets = std::size_t(p.n_facets);
+        out.assign(work.rows.size() * n_dirs * n_lambda * 2, MsCxMake(0.0, 0.0));
+        const V3 wi{p.wi[0], p.wi[1], p.wi[2]};
+        arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, work.rows.size(), 1),
+                [&](const tbb::blocked_range<std::size_t>& range) {
+                    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+                    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+                    std::vector<double> theta(vertices.size());
+                    std::vector<MsCx> phasor(vertices.size());
+                    std::vector<std::uint64_t> stamp(vertices.size(), 0);
+                    std::uint64_t current = 0;
+                    std::vector<cd> amp_s, amp_p;
+                    for (std::size_t r = range.begin(); r != range.end(); ++r) {
+                        const MsWaveRow& row = work.rows[r];
+                        const std::size_t side = row.reflection ? 0 : 1;
+                        const std::uint32_t* list = work.list.data() + row.begin;
+                        const std::size_t count = row.count;
+                        amp_s.resize(count);
+                        amp_p.resize(count);
+                        for (std::size_t sy = 0; sy < n_sub; ++sy) {
+                            for (std::size_t sx = 0; sx < n_sub; ++sx) {
+                                V3 wo;
+                                if (!FromCosines(
+                                        row.x0 + (double(sx) + 0.5) * row.dx / double(n_sub),
+                                        row.y0 + (double(sy) + 0.5) * row.dy / double(n_sub),
+                                        row.zsign, wo)) {
+                                    continue;
+                                }
+                                const std::size_t k = sy * n_sub + sx;
+                                for (std::size_t l = 0; l < n_lambda; ++l) {
+                                    const double c1 = work.k[3 * l], c2 = work.k[3 * l + 1 + side];
+                                    const double qx = c1 * wi.x + c2 * wo.x;
+                                    const double qy = c1 * wi.y + c2 * wo.y;
+                                    const double qz = c1 * wi.z + c2 * wo.z;
+                                    const MsWaveAmplitude* table =
+                                        work.amplitudes.data() + (l * 2 + side) * n_facets;
+                                    for (std::size_t idx = 0; idx < count; ++idx) {
+                                        const MsWaveFacet& f = work.facets[list[idx]];
+                                        const Amplitudes a = Amplitude(
+                                            table[list[idx]],
+                                            f.m[0] * wo.x + f.m[1] * wo.y + f.m[2] * wo.z);
+                                        amp_s[idx] = a.s;
+                                        amp_p[idx] = a.p;
+                                    }
+                                    // The corners' phases theta = phase(v) for the
+                                    // listed facets (each vertex once).
+                                    auto phases = [&](auto&& phase) {
+                                        ++current;
+                                        for (std::size_t idx = 0; idx < count; ++idx) {
+                                            for (std::uint32_t v : corners[list[idx]]) {
+                                                if (stamp[v] == current) continue;
+                                                stamp[v] = current;
+                                                theta[v] = phase(v);
+                                                phasor[v] = MsCxPolar(theta[v]);
+                                            }
+                                        }
+                                    };
+                                    // Σ a·∫ e^{iθ} over the facets, under the window
+                                    // (0: none, 1: w, 2: w²).
+                                    auto facet_sum = [&](int window, cd& sum_s, cd& sum_p) {
+                                        sum_s = 0.0;
+                                        sum_p = 0.0;
+                                        for (std::size_t idx = 0; idx < count; ++idx) {
+                                            const MsWaveFacet& f = work.facets[list[idx]];
+                                            const auto& c = corners[list[idx]];
+                                            const cd total = FromMs(MsFacetTerm(
+                                                theta[c[0]], theta[c[1]], theta[c[2]], phasor[c[0]],
+                                                phasor[c[1]], phasor[c[2]], f.envelope, f.ge1,
+                                                f.ge2, f.exp1, f.exp2, window));
+                                            sum_s += amp_s[idx] * total;
+                                            sum_p += amp_p[idx] * total;
+                                        }
+                                    };
+                                    cd sum_s = 0.0, sum_p = 0.0;
+                                    if (row.kind == MS_WAVE_MEAN) {
+                                        // The mean field: q_z only, under w² (open)
+                                        // or over the tile (periodic).
+                                        phases([&](std::uint32_t v) { return qz * vertices[v].z; });
+                                        facet_sum(p.lattice ? 0 : 2, sum_s, sum_p);
+                                    } else if (!p.lattice) {
+                                        phases([&](std::uint32_t v) {
+                                            return c1 * vertex_wi[v] + c2 * Dot(wo, vertices[v]);
+                                        });
+                                        facet_sum(1, sum_s, sum_p);
+                                    } else {
+                                        // Poisson summation over the tile's copies under
+                                        // the Gaussian window: I = (1/A) Σ_G W̃(q_t − G) T_G,
+                                        // T_G = ∫_tile a e^{i(G·x_t + q_z z)} dA and
+                                        // W̃(κ) = 2πσ² e^{iκ·c} e^{−σ²|κ|²/2} (c the centre).
+                                        const double sigma = p.sigma, reach = p.reach;
+                                        for (long i = long(std::ceil((qx - reach) / p.gx0));
+                                             i <= long(std::floor((qx + reach) / p.gx0)); ++i) {
+                                            for (long jy = long(std::ceil((qy - reach) / p.gy0));
+                                                 jy <= long(std::floor((qy + reach) / p.gy0));
+                                                 ++jy) {
+                                                const double gx = double(i) * p.gx0;
+                                                const double gy = double(jy) * p.gy0;
+                                                const double kx = qx - gx, ky = qy - gy;
+                                                const double k2 = kx * kx + ky * ky;
+                                                if (k2 > reach * reach) continue;
+                                                const cd weight = std::polar(
+                                                    2.0 * M_PI * sigma * sigma / p.area *
+                                                        std::exp(-0.5 * sigma * sigma * k2),
+                                                    kx * p.cx + ky * p.cy);
+                                                phases([&](std::uint32_t v) {
+                                                    const V3& x = vertices[v];
+                                                    return gx * x.x + gy * x.y + qz * x.z;
+                                                });
+                                                cd ts, tp;
+                                                facet_sum(0, ts, tp);
+                                                sum_s += weight * ts;
+                                                sum_p += weight * tp;
+                                            }
+                                        }
+                                    }
+                                    const std::size_t at = ((r * n_dirs + k) * n_lambda + l) * 2;
+                                    out[at] = ToMs(sum_s);
+                                    out[at + 1] = ToMs(sum_p);
+                                }
+                            }
+                        }
+                    }
+                },
+                tbb::simple_partitioner());
+        });
     }
 };
 
 WaveSolver::WaveSolver(const TraceScene& scene, const Material& material,
-                       const WaveOptions& options, int threads)
+                       const WaveOptions& options, int threads, std::unique_ptr<WaveKernel> kernel)
     : impl_(std::make_unique<Impl>(
           scene, material, options,
-          threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency())))) {}
+          threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency())),
+          std::move(kernel))) {}
 
 WaveSolver::~WaveSolver() = default;
 
@@ -641,14 +770,6 @@ BinBox BoxOf(const OutgoingGrid& grid, std::size_t b) {
             2.0 / grid.height, b < per ? 1.0 : -1.0};
 }
 
-// Direction with direction cosines (x, y) in a hemisphere; false outside the disk.
-bool FromCosines(double x, double y, double zsign, V3& d) {
-    const double r2 = x * x + y * y;
-    if (r2 >= 1.0) return false;
-    d = {x, y, zsign * std::sqrt(1.0 - r2)};
-    return true;
-}
-
 }  // namespace
 
 WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
@@ -657,8 +778,19 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
     WavePlan plan;
     const bool transmits = s.material.kind() == MaterialKind::kDielectric;
     const double bins = double(ActiveBins(grid, true, false).bins.size());  // per hemisphere
-    plan.subsamples = s.options.direction_subsamples > 0 ? s.options.direction_subsamples
-                                                         : s.AutoSubsamples(wavelengths_nm, grid);
+    int needed = 1;
+    const int automatic = s.AutoSubsamples(wavelengths_nm, grid, &needed);
+    plan.subsamples =
+        s.options.direction_subsamples > 0 ? s.options.direction_subsamples : automatic;
+    if (needed > plan.subsamples) {
+        plan.warning = fmt::format(
+            "wave optics: the diffraction peaks are about {}x narrower than a bin, sampled at "
+            "{}x{} directions per bin: their energy per bin is mis-estimated (a peak between the "
+            "directions is missed). Use a coherence window (--coherence; without one the whole "
+            "{:.3g} um patch is coherent), a finer --resolution, or --subsamples {}",
+            needed, plan.subsamples, plan.subsamples, std::max(s.tile_w, s.tile_h),
+            std::min(needed, 64));
+    }
     // A periodic tile under a window: the reciprocal-lattice orders within
     // the window's spectral reach 4.3/σ of each direction (one tile integral each).
     double orders = 1.0;
@@ -738,8 +870,9 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         // Lit facets: facing the light, centroid visible from it, inside the window.
         std::vector<Impl::Facet> facets;
         std::uint64_t local_rays = 0;
-        // Facets share corners: their phases e^{iQ·v} are computed once per
-        // vertex and direction (the facet integral then needs no sincos).
+        // Facets share corners: the host evaluator computes their phases
+        // e^{iQ·v} once per vertex and direction (the facet integral then
+        // needs no sincos).
         std::vector<V3> vertices;
         struct KeyHash {
             std::size_t operator()(const std::array<double, 3>& k) const {
@@ -771,178 +904,265 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
             f.vc = vertex_id(f.c);
             facets.push_back(f);
         });
-        // Per vertex: ωi·v (the incident half of every phase).
-        std::vector<double> vertex_wi(vertices.size());
-        for (std::size_t v = 0; v < vertices.size(); ++v) vertex_wi[v] = Dot(wi, vertices[v]);
-        std::vector<std::vector<FacetFresnel>> fresnel(n_lambda);
+        rays += local_rays;
+        const std::size_t n_facets = facets.size();
+        const int n_sub = plan.subsamples;
+        const std::size_t n_dirs = std::size_t(n_sub) * std::size_t(n_sub);
+        const bool lattice_mode = s.Lattice();
+
+        // What every evaluator takes (kernels/phase.h).
+        WaveRows work;
+        MsWaveParams& params = work.params;
+        params.wi[0] = wi.x;
+        params.wi[1] = wi.y;
+        params.wi[2] = wi.z;
+        params.sigma = s.Sigma();
+        params.reach = s.Sigma() > 0.0 ? 4.3 / s.Sigma() : 0.0;
+        params.gx0 = 2.0 * M_PI / s.tile_w;
+        params.gy0 = 2.0 * M_PI / s.tile_h;
+        params.area = s.tile_w * s.tile_h;
+        params.cx = s.center_x;
+        params.cy = s.center_y;
+        params.n_sub = n_sub;
+        params.n_lambda = int(n_lambda);
+        params.n_facets = int(n_facets);
+        params.lattice = lattice_mode ? 1 : 0;
+        work.facets.resize(n_facets);
+        for (std::size_t f = 0; f < n_facets; ++f) {
+            const Impl::Facet& in = facets[f];
+            MsWaveFacet& o = work.facets[f];
+            const V3 corners[4] = {in.a, in.b, in.c, in.m};
+            double* dst[4] = {o.a, o.b, o.c, o.m};
+            for (int c = 0; c < 4; ++c) {
+                dst[c][0] = corners[c].x;
+                dst[c][1] = corners[c].y;
+                dst[c][2] = corners[c].z;
+            }
+            o.envelope = in.window.envelope;
+            o.ge1 = in.window.ge1;
+            o.ge2 = in.window.ge2;
+            o.exp1 = in.window.exp1;
+            o.exp2 = in.window.exp2;
+            o.pad = 0.0;
+        }
+        work.amplitudes.resize(n_lambda * 2 * n_facets);
+        work.k.resize(3 * n_lambda);
+        std::vector<double> masked_geometric(n_lambda, 0.0);
         for (std::size_t l = 0; l < n_lambda; ++l) {
+            const Band& bd = bands[l];
             const cd n2 = from_below ? cd(s.material.OutsideIndex(wavelengths_nm[l]), 0.0)
                                      : s.material.InsideIndex(wavelengths_nm[l]);
-            for (const Impl::Facet& f : facets) {
-                fresnel[l].push_back(
-                    EvaluateFresnel(s.material, f.cos_i, bands[l].n1, n2, transmits));
+            // Q = k1 − k2 = −k0 (n1 ωi + n_o ωo).
+            work.k[3 * l] = -bd.k0 * bd.n1;
+            work.k[3 * l + 1] = -bd.k0 * bd.n1;
+            work.k[3 * l + 2] = -bd.k0 * bd.n2;
+            for (std::size_t f = 0; f < n_facets; ++f) {
+                const Impl::Facet& fc = facets[f];
+                const FacetFresnel fr = EvaluateFresnel(s.material, fc.cos_i, bd.n1, n2, transmits);
+                work.amplitudes[(l * 2) * n_facets + f] =
+                    AmplitudeCoefficients(true, fr, fc.cos_i, fc.area2);
+                work.amplitudes[(l * 2 + 1) * n_facets + f] =
+                    AmplitudeCoefficients(false, fr, fc.cos_i, fc.area2);
             }
         }
-        rays += local_rays;
-        const int n_sub = plan.subsamples;
-        const bool lattice_mode = s.Lattice();
-        const double inv_sub = 1.0 / (double(n_sub) * double(n_sub));
-        s.arena.execute([&] {
-            tbb::parallel_for(
-                tbb::blocked_range<std::size_t>(0, active.bins.size(), 4),
-                [&](const tbb::blocked_range<std::size_t>& range) {
-                    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-                    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-                    std::uint64_t my_rays = 0, my_evals = 0;
-                    std::vector<V3> dirs;
-                    std::vector<char> inside;
-                    std::vector<cd> sum;
-                    std::vector<std::size_t> visible;
-                    std::vector<double> vertex_wo(vertices.size()), theta(vertices.size());
-                    std::vector<cd> phasor(vertices.size());
-                    std::vector<Amplitudes> amps;
-                    for (std::size_t r = range.begin(); r != range.end(); ++r) {
-                        const std::size_t b = active.bins[r];
-                        const BinBox box = BoxOf(grid, b);
-                        const bool reflection = (box.zsign > 0.0) == upper_refl;
-                        dirs.assign(std::size_t(n_sub * n_sub), V3{});
-                        inside.assign(dirs.size(), 0);
-                        for (int sy = 0; sy < n_sub; ++sy) {
-                            for (int sx = 0; sx < n_sub; ++sx) {
-                                const std::size_t k = std::size_t(sy * n_sub + sx);
-                                inside[k] = FromCosines(box.x0 + (sx + 0.5) * box.dx / n_sub,
-                                                        box.y0 + (sy + 0.5) * box.dy / n_sub,
-                                                        box.zsign, dirs[k]);
-                            }
-                        }
-                        // Visibility is tested toward the bin's centre.
-                        V3 centre;
-                        if (!FromCosines(box.x0 + 0.5 * box.dx, box.y0 + 0.5 * box.dy, box.zsign,
-                                         centre)) {
-                            const double x = box.x0 + 0.5 * box.dx, y = box.y0 + 0.5 * box.dy;
-                            const double len = std::sqrt(x * x + y * y);
-                            centre = {x / len * 0.9999, y / len * 0.9999,
-                                      box.zsign * std::sqrt(1.0 - 0.9999 * 0.9999)};
-                        }
-                        sum.assign(2 * dirs.size() * n_lambda, cd(0.0, 0.0));
-                        visible.clear();
-                        for (std::size_t fi = 0; fi < facets.size(); ++fi) {
-                            const Impl::Facet& f = facets[fi];
-                            const double mc = Dot(f.m, centre);
-                            if (reflection ? mc <= 0.0 : mc >= 0.0) continue;
-                            const V3 org = f.centroid + f.m * (reflection ? eps : -eps);
-                            if (s.Unoccluded(org, centre, my_rays)) visible.push_back(fi);
-                        }
-                        for (std::size_t k = 0; k < dirs.size(); ++k) {
-                            if (!inside[k] || visible.empty()) continue;
-                            const V3& wo = dirs[k];
-                            for (std::size_t v = 0; v < vertices.size(); ++v) {
-                                vertex_wo[v] = Dot(wo, vertices[v]);
-                            }
-                            for (std::size_t l = 0; l < n_lambda; ++l) {
-                                const Band& bd = bands[l];
-                                const double n_o = reflection ? bd.n1 : bd.n2;
-                                // Q = k1 − k2 = −k0 (n1 ωi + n_o ωo).
-                                const double c1 = -bd.k0 * bd.n1, c2 = -bd.k0 * n_o;
-                                const double qx = c1 * wi.x + c2 * wo.x;
-                                const double qy = c1 * wi.y + c2 * wo.y;
-                                const double qz = c1 * wi.z + c2 * wo.z;
-                                amps.resize(visible.size());
-                                for (std::size_t idx = 0; idx < visible.size(); ++idx) {
-                                    const Impl::Facet& f = facets[visible[idx]];
-                                    const Amplitudes a =
-                                        Amplitude(reflection, fresnel[l][visible[idx]], f.cos_i,
-                                                  Dot(f.m, wo));
-                                    amps[idx] = {a.s * f.area2, a.p * f.area2};
-                                }
-                                // The facets' sum for a wave vector whose vertex phases
-                                // are theta (phasor = e^{i theta}); window linearised
-                                // per facet or none.
-                                auto facet_sum = [&](bool windowed, cd& out_s, cd& out_p) {
-                                    out_s = 0.0;
-                                    out_p = 0.0;
-                                    for (std::size_t idx = 0; idx < visible.size(); ++idx) {
-                                        const Impl::Facet& f = facets[visible[idx]];
-                                        const cd pa = phasor[f.va];
-                                        const cd ua = phasor[f.vb] * std::conj(pa);
-                                        const cd ub = phasor[f.vc] * std::conj(pa);
-                                        const double alpha = theta[f.vb] - theta[f.va];
-                                        const double beta = theta[f.vc] - theta[f.va];
-                                        const Impl::Copy& w = f.window;
-                                        const cd total =
-                                            windowed
-                                                ? w.envelope * pa *
-                                                      FacetPhaseIntegral(alpha, beta, w.ge1, w.ge2,
-                                                                         w.exp1, w.exp2, ua, ub)
-                                                : pa * FacetPhaseIntegral(alpha, beta, 0.0, 0.0,
-                                                                          1.0, 1.0, ua, ub);
-                                        out_s += amps[idx].s * total;
-                                        out_p += amps[idx].p * total;
-                                    }
-                                };
-                                cd sum_s = 0.0, sum_p = 0.0;
-                                if (!lattice_mode) {
-                                    for (std::size_t v = 0; v < vertices.size(); ++v) {
-                                        theta[v] = c1 * vertex_wi[v] + c2 * vertex_wo[v];
-                                        phasor[v] = std::polar(1.0, theta[v]);
-                                    }
-                                    facet_sum(true, sum_s, sum_p);
-                                } else {
-                                    // Poisson summation over the tile's copies under the
-                                    // Gaussian window: I = (1/A) Σ_G W̃(q_t − G) T_G with
-                                    // T_G = ∫_tile a e^{i(G·x_t + q_z z)} dA and
-                                    // W̃(κ) = 2πσ² e^{iκ·c} e^{−σ²|κ|²/2} (c the centre).
-                                    const double sigma = s.Sigma();
-                                    const double reach = 4.3 / sigma;
-                                    const double gx0 = 2.0 * M_PI / s.tile_w;
-                                    const double gy0 = 2.0 * M_PI / s.tile_h;
-                                    const double area = s.tile_w * s.tile_h;
-                                    for (long i = long(std::ceil((qx - reach) / gx0));
-                                         i <= long(std::floor((qx + reach) / gx0)); ++i) {
-                                        for (long j = long(std::ceil((qy - reach) / gy0));
-                                             j <= long(std::floor((qy + reach) / gy0)); ++j) {
-                                            const double gx = double(i) * gx0, gy = double(j) * gy0;
-                                            const double kx = qx - gx, ky = qy - gy;
-                                            const double k2 = kx * kx + ky * ky;
-                                            if (k2 > reach * reach) continue;
-                                            const cd weight =
-                                                std::polar(2.0 * M_PI * sigma * sigma / area *
-                                                               std::exp(-0.5 * sigma * sigma * k2),
-                                                           kx * s.center_x + ky * s.center_y);
-                                            for (std::size_t v = 0; v < vertices.size(); ++v) {
-                                                const V3& p = vertices[v];
-                                                theta[v] = gx * p.x + gy * p.y + qz * p.z;
-                                                phasor[v] = std::polar(1.0, theta[v]);
-                                            }
-                                            cd ts, tp;
-                                            facet_sum(false, ts, tp);
-                                            sum_s += weight * ts;
-                                            sum_p += weight * tp;
-                                            my_evals += visible.size();
-                                        }
-                                    }
-                                }
-                                sum[2 * (k * n_lambda + l)] = sum_s;
-                                sum[2 * (k * n_lambda + l) + 1] = sum_p;
-                                my_evals += visible.size();
-                            }
-                        }
-                        for (std::size_t l = 0; l < n_lambda; ++l) {
-                            double acc = 0.0;
-                            for (std::size_t k = 0; k < dirs.size(); ++k) {
-                                if (!inside[k]) continue;
-                                const std::size_t at = 2 * (k * n_lambda + l);
-                                acc += 0.5 * (std::norm(sum[at]) + std::norm(sum[at + 1])) *
-                                       scale(bands[l], reflection, dirs[k].z);
-                            }
-                            out.f[l][b] = acc * inv_sub;
+
+        // Φ1_msk of C5 Eq 20: each lit facet's geometric first bounce (its
+        // mirror and refracted rays), where the surface meets it again.
+        {
+            std::vector<double> flux(n_lambda, 0.0);
+            std::uint64_t geo_rays = 0;
+            const double inv =
+                1.0 / (cos_theta_i * (lattice_mode ? s.tile_w * s.tile_h : s.WindowPower()));
+            for (std::size_t f = 0; f < n_facets; ++f) {
+                const Impl::Facet& fc = facets[f];
+                const double w = lattice_mode ? 1.0 : s.Window(fc.centroid.x, fc.centroid.y);
+                const double weight = w * w * fc.cos_i * 0.5 * fc.area2 * inv;
+                // Only light the first bounce could send there too counts: the
+                // mirror ray into the light's hemisphere, the refracted one
+                // into the other (Eq 20 compares the two per outgoing bin).
+                const V3 mirror = fc.m * (2.0 * fc.cos_i) - wi;
+                const bool mirror_masked =
+                    (mirror.z > 0.0) == upper_refl &&
+                    !s.Unoccluded(fc.centroid + fc.m * eps, mirror, geo_rays);
+                for (std::size_t l = 0; l < n_lambda; ++l) {
+                    const Band& bd = bands[l];
+                    const cd n2 = from_below ? cd(s.material.OutsideIndex(wavelengths_nm[l]), 0.0)
+                                             : s.material.InsideIndex(wavelengths_nm[l]);
+                    const FacetFresnel fr =
+                        EvaluateFresnel(s.material, fc.cos_i, bd.n1, n2, transmits);
+                    if (mirror_masked) {
+                        masked_geometric[l] +=
+                            weight * 0.5 * (std::norm(fr.r_s) + std::norm(fr.r_p));
+                    }
+                    if (transmits && fr.cos_t > 0.0) {
+                        const double eta = bd.n1 / bd.n2;
+                        const V3 refracted = wi * -eta + fc.m * (eta * fc.cos_i - fr.cos_t);
+                        if ((refracted.z > 0.0) != upper_refl &&
+                            !s.Unoccluded(fc.centroid - fc.m * eps, refracted, geo_rays)) {
+                            masked_geometric[l] += weight * 0.5 * (fr.t_s + fr.t_p);
                         }
                     }
-                    rays += my_rays;
-                    evaluations += my_evals;
-                },
-                tbb::simple_partitioner());
-        });
+                }
+            }
+            rays += geo_rays;
+        }
+
+        // Per vertex: ωi·v (the incident half of every phase); per facet its corners.
+        std::vector<double> vertex_wi(vertices.size());
+        for (std::size_t v = 0; v < vertices.size(); ++v) vertex_wi[v] = Dot(wi, vertices[v]);
+        std::vector<std::array<std::uint32_t, 3>> corners(n_facets);
+        for (std::size_t f = 0; f < n_facets; ++f) {
+            corners[f] = {facets[f].va, facets[f].vb, facets[f].vc};
+        }
+        const double norm_mean = s.MeanNorm();
+        const double inv_sub = 1.0 / double(n_dirs);
+        out.coherent.assign(n_lambda, std::vector<double>(grid.bin_count(), 0.0));
+        out.masked_wave.assign(n_lambda, 0.0);
+        const double omega = grid.projected_solid_angle();
+        std::vector<std::vector<double>> masked_bins(n_lambda,
+                                                     std::vector<double>(grid.bin_count(), 0.0));
+
+        // Bins in chunks that keep the rows' facet lists within ~64 M entries.
+        const std::size_t chunk =
+            std::clamp<std::size_t>(std::size_t(32e6 / double(std::max<std::size_t>(1, n_facets))),
+                                    16, active.bins.size() + 1);
+        std::vector<std::vector<std::uint32_t>> seen, masked;
+        std::vector<MsCx> sums;
+        for (std::size_t first = 0; first < active.bins.size(); first += chunk) {
+            const std::size_t last = std::min(active.bins.size(), first + chunk);
+            seen.assign(last - first, {});
+            masked.assign(last - first, {});
+            // Visibility toward each bin's centre (Embree, the host's threads).
+            s.arena.execute([&] {
+                tbb::parallel_for(
+                    tbb::blocked_range<std::size_t>(first, last, 4),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                        std::uint64_t my_rays = 0;
+                        for (std::size_t r = range.begin(); r != range.end(); ++r) {
+                            const BinBox box = BoxOf(grid, active.bins[r]);
+                            const bool reflection = (box.zsign > 0.0) == upper_refl;
+                            V3 centre;
+                            if (!FromCosines(box.x0 + 0.5 * box.dx, box.y0 + 0.5 * box.dy,
+                                             box.zsign, centre)) {
+                                const double x = box.x0 + 0.5 * box.dx, y = box.y0 + 0.5 * box.dy;
+                                const double len = std::sqrt(x * x + y * y);
+                                centre = {x / len * 0.9999, y / len * 0.9999,
+                                          box.zsign * std::sqrt(1.0 - 0.9999 * 0.9999)};
+                            }
+                            for (std::size_t fi = 0; fi < n_facets; ++fi) {
+                                const Impl::Facet& f = facets[fi];
+                                const double mc = Dot(f.m, centre);
+                                if (reflection ? mc <= 0.0 : mc >= 0.0) continue;
+                                const V3 org = f.centroid + f.m * (reflection ? eps : -eps);
+                                (s.Unoccluded(org, centre, my_rays) ? seen : masked)[r - first]
+                                    .push_back(std::uint32_t(fi));
+                            }
+                        }
+                        rays += my_rays;
+                    },
+                    tbb::simple_partitioner());
+            });
+            // Rows: per bin the seen facets under the full wave vector, the
+            // masked ones (C5 Eq 20), and, where the window's transform
+            // reaches the bin, the seen facets' mean for the coherent part.
+            work.rows.clear();
+            work.list.clear();
+            std::vector<std::array<std::int64_t, 3>> row_of(last - first, {-1, -1, -1});
+            for (std::size_t r = first; r < last; ++r) {
+                const BinBox box = BoxOf(grid, active.bins[r]);
+                const bool reflection = (box.zsign > 0.0) == upper_refl;
+                auto add = [&](const std::vector<std::uint32_t>& list, int kind, int slot) {
+                    if (list.empty()) return;
+                    MsWaveRow row{};
+                    row.x0 = box.x0;
+                    row.y0 = box.y0;
+                    row.dx = box.dx;
+                    row.dy = box.dy;
+                    row.zsign = box.zsign;
+                    row.begin = std::uint32_t(work.list.size());
+                    row.count = std::uint32_t(list.size());
+                    row.kind = kind;
+                    row.reflection = reflection ? 1 : 0;
+                    row_of[r - first][std::size_t(slot)] = std::int64_t(work.rows.size());
+                    work.rows.push_back(row);
+                    work.list.insert(work.list.end(), list.begin(), list.end());
+                };
+                add(seen[r - first], MS_WAVE_FULL, 0);
+                add(masked[r - first], MS_WAVE_FULL, 1);
+                // The coherent field χ·W̃(q_t) matters where σ|q_t| ≤ 4.3
+                // (|W̃|² below 1e-8 of its peak beyond); q_t/c2 = ωo_t − p.
+                bool near = s.Sigma() <= 0.0;
+                for (std::size_t l = 0; l < n_lambda && !near; ++l) {
+                    const double c1 = work.k[3 * l], c2 = work.k[3 * l + (reflection ? 1 : 2)];
+                    const double px = -c1 / c2 * wi.x, py = -c1 / c2 * wi.y;
+                    const double ddx = std::max({box.x0 - px, 0.0, px - (box.x0 + box.dx)});
+                    const double ddy = std::max({box.y0 - py, 0.0, py - (box.y0 + box.dy)});
+                    near = std::abs(c2) * std::hypot(ddx, ddy) <= params.reach;
+                }
+                if (near) add(seen[r - first], MS_WAVE_MEAN, 2);
+            }
+            if (work.rows.empty()) continue;
+            if (s.kernel) {
+                s.kernel->Evaluate(work, sums);
+            } else {
+                s.EvaluateRows(work, vertices, vertex_wi, corners, sums);
+            }
+            for (const MsWaveRow& row : work.rows) {
+                const std::uint64_t orders =
+                    lattice_mode && row.kind == MS_WAVE_FULL
+                        ? std::uint64_t(std::max(1.0, M_PI * params.reach * params.reach *
+                                                          params.area / (4.0 * M_PI * M_PI)))
+                        : 1;
+                evaluations += std::uint64_t(row.count) * n_dirs * n_lambda * orders;
+            }
+            // |I|² per bin: the mean over its directions.
+            for (std::size_t r = first; r < last; ++r) {
+                const std::size_t b = active.bins[r];
+                const BinBox box = BoxOf(grid, b);
+                const bool reflection = (box.zsign > 0.0) == upper_refl;
+                for (int slot = 0; slot < 3; ++slot) {
+                    const std::int64_t row = row_of[r - first][std::size_t(slot)];
+                    if (row < 0) continue;
+                    for (std::size_t l = 0; l < n_lambda; ++l) {
+                        const double c1 = work.k[3 * l], c2 = work.k[3 * l + (reflection ? 1 : 2)];
+                        double acc = 0.0;
+                        for (int sy = 0; sy < n_sub; ++sy) {
+                            for (int sx = 0; sx < n_sub; ++sx) {
+                                V3 wo;
+                                if (!FromCosines(box.x0 + (sx + 0.5) * box.dx / n_sub,
+                                                 box.y0 + (sy + 0.5) * box.dy / n_sub, box.zsign,
+                                                 wo)) {
+                                    continue;
+                                }
+                                const std::size_t k = std::size_t(sy * n_sub + sx);
+                                const std::size_t at =
+                                    ((std::size_t(row) * n_dirs + k) * n_lambda + l) * 2;
+                                cd vs = FromMs(sums[at]), vp = FromMs(sums[at + 1]);
+                                if (slot == 2) {
+                                    const cd t = s.WindowTransform(c1 * wi.x + c2 * wo.x,
+                                                                   c1 * wi.y + c2 * wo.y) /
+                                                 norm_mean;
+                                    vs *= t;
+                                    vp *= t;
+                                }
+                                acc += 0.5 * (std::norm(vs) + std::norm(vp)) *
+                                       scale(bands[l], reflection, wo.z);
+                            }
+                        }
+                        acc *= inv_sub;
+                        if (slot == 0) out.f[l][b] = acc;
+                        if (slot == 1) masked_bins[l][b] = acc;
+                        if (slot == 2) out.coherent[l][b] = acc;
+                    }
+                }
+            }
+        }
+        for (std::size_t l = 0; l < n_lambda; ++l) {
+            for (std::size_t b = 0; b < grid.bin_count(); ++b) {
+                out.masked_wave[l] += masked_bins[l][b] * omega;
+            }
+        }
+        out.masked_geometric = masked_geometric;
     } else {
         // C5 App. A: per update and bin one point on A' distributed as the
         // window, summed into the bin's phasor (Eq 17/18 by Monte Carlo over
@@ -952,11 +1172,35 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         // (the thesis draws ωo anew each time, which averages phasors across
         // the bin and loses the energy of peaks narrower than a bin), and
         // |I|² is estimated without its noise floor, |mean|² − var(mean).
+        // The same samples give the masked field (C5 Eq 20) and the mean
+        // field χ of the coherent part (wave_internal.h).
         const double mass = s.WindowMass();
         const double sigma = s.Sigma();
+        const double power = s.WindowPower();
         const std::uint64_t updates = plan.updates;
         const int n_sub = plan.subsamples;
         const std::size_t n_dirs = std::size_t(n_sub * n_sub);
+        const V3 down = wi * -1.0;
+        // A point of A' distributed as the window (uniform without one).
+        auto sample_point = [&](ms_u64 k, double& x, double& y) {
+            if (sigma > 0.0) {
+                // Box–Muller: the window's Gaussian.
+                const double u1 = 1.0 - double(MsUniform(k, 0));
+                const double u2 = double(MsUniform(k, 1));
+                const double radius = sigma * std::sqrt(-2.0 * std::log(u1));
+                x = s.center_x + radius * std::cos(2.0 * M_PI * u2);
+                y = s.center_y + radius * std::sin(2.0 * M_PI * u2);
+            } else {
+                x = s.scene.footprint[0] + double(MsUniform(k, 0)) * s.tile_w;
+                y = s.scene.footprint[1] + double(MsUniform(k, 1)) * s.tile_h;
+            }
+        };
+        out.coherent.assign(n_lambda, std::vector<double>(grid.bin_count(), 0.0));
+        std::vector<std::vector<double>> masked_bins(n_lambda,
+                                                     std::vector<double>(grid.bin_count(), 0.0));
+        // Accumulators per direction, wavelength and polarisation: the seen
+        // field (0), the masked field (1) and the mean field χ (2).
+        constexpr std::size_t kFields = 3;
         s.arena.execute([&] {
             tbb::parallel_for(
                 tbb::blocked_range<std::size_t>(0, active.bins.size(), 4),
@@ -964,12 +1208,15 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
                     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
                     std::uint64_t my_rays = 0;
-                    std::vector<cd> sum(2 * n_lambda * n_dirs);
-                    std::vector<double> sum2(2 * n_lambda * n_dirs);
+                    const std::size_t slots = kFields * 2 * n_lambda * n_dirs;
+                    std::vector<cd> sum(slots);
+                    std::vector<double> sum2(slots);
                     std::vector<std::uint64_t> count(n_dirs);
                     std::vector<V3> dirs(n_dirs);
                     std::vector<char> inside(n_dirs);
-                    const V3 down = wi * -1.0;
+                    auto slot = [&](std::size_t field, std::size_t d, std::size_t l, int pol) {
+                        return ((field * n_dirs + d) * n_lambda + l) * 2 + std::size_t(pol);
+                    };
                     for (std::size_t r = range.begin(); r != range.end(); ++r) {
                         const std::size_t b = active.bins[r];
                         const BinBox box = BoxOf(grid, b);
@@ -990,19 +1237,8 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                             ++count[d];
                             if (!inside[d]) continue;
                             const V3& wo = dirs[d];
-                            const ms_u64 k = MsSampleKey(key, ms_u32(u), ms_u32(b));
                             double x, y;
-                            if (sigma > 0.0) {
-                                // Box–Muller: the window's Gaussian.
-                                const double u1 = 1.0 - double(MsUniform(k, 0));
-                                const double u2 = double(MsUniform(k, 1));
-                                const double radius = sigma * std::sqrt(-2.0 * std::log(u1));
-                                x = s.center_x + radius * std::cos(2.0 * M_PI * u2);
-                                y = s.center_y + radius * std::sin(2.0 * M_PI * u2);
-                            } else {
-                                x = s.scene.footprint[0] + double(MsUniform(k, 0)) * s.tile_w;
-                                y = s.scene.footprint[1] + double(MsUniform(k, 1)) * s.tile_h;
-                            }
+                            sample_point(MsSampleKey(key, ms_u32(u), ms_u32(b)), x, y);
                             const Impl::Hit hit = s.FirstHit(x, y, down, my_rays);
                             if (!hit.hit) continue;
                             V3 n = s.FaceNormal(hit.prim);
@@ -1017,46 +1253,69 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                                 local.y -= s.tile_h *
                                            std::floor((local.y - s.scene.footprint[1]) / s.tile_h);
                             }
-                            if (!s.Unoccluded(local + m * (reflection ? eps : -eps), wo, my_rays)) {
-                                continue;
-                            }
+                            const bool seen =
+                                s.Unoccluded(local + m * (reflection ? eps : -eps), wo, my_rays);
                             const double jacobian = mass * cos_theta_i / cos_i;
+                            const double w = s.Window(x, y);
                             for (std::size_t l = 0; l < n_lambda; ++l) {
                                 const Band& bd = bands[l];
                                 const double n_o = reflection ? bd.n1 : bd.n2;
                                 const V3 q = (wi * (-bd.k0 * bd.n1)) + (wo * (-bd.k0 * n_o));
                                 const Amplitudes amp =
-                                    Amplitude(reflection, LookUp(bd.table, cos_i), cos_i, mo);
+                                    Amplitude(AmplitudeCoefficients(
+                                                  reflection, LookUp(bd.table, cos_i), cos_i, 1.0),
+                                              mo);
                                 const cd phasor = jacobian * std::polar(1.0, Dot(q, hit.position));
-                                const std::size_t at = 2 * (d * n_lambda + l);
-                                sum[at] += amp.s * phasor;
-                                sum[at + 1] += amp.p * phasor;
-                                sum2[at] += std::norm(amp.s * phasor);
-                                sum2[at + 1] += std::norm(amp.p * phasor);
+                                const cd amps[2] = {amp.s, amp.p};
+                                for (int pol = 0; pol < 2; ++pol) {
+                                    const cd v = amps[pol] * phasor;
+                                    const std::size_t at = slot(seen ? 0 : 1, d, l, pol);
+                                    sum[at] += v;
+                                    sum2[at] += std::norm(v);
+                                    if (seen) {
+                                        const cd c = w * jacobian * amps[pol] *
+                                                     std::polar(1.0, q.z * hit.position.z) / power;
+                                        const std::size_t ac = slot(2, d, l, pol);
+                                        sum[ac] += c;
+                                        sum2[ac] += std::norm(c);
+                                    }
+                                }
                             }
                         }
                         for (std::size_t l = 0; l < n_lambda; ++l) {
-                            double value = 0.0, variance = 0.0, floor = 0.0;
+                            double value[kFields] = {0.0, 0.0, 0.0};
+                            double variance = 0.0, floor = 0.0;
                             for (std::size_t d = 0; d < n_dirs; ++d) {
                                 if (!inside[d] || count[d] < 2) continue;
                                 const double c = scale(bands[l], reflection, dirs[d].z);
                                 const double n = double(count[d]);
-                                for (int pol = 0; pol < 2; ++pol) {
-                                    const std::size_t at =
-                                        2 * (d * n_lambda + l) + std::size_t(pol);
-                                    const cd mean = sum[at] / n;
-                                    const double var_mean =
-                                        std::max(0.0, sum2[at] / n - std::norm(mean)) / (n - 1.0);
-                                    value += 0.5 * c * (std::norm(mean) - var_mean);
-                                    floor += 0.5 * c * var_mean;
-                                    // Var(|mean|²) ≈ 2|I|²·var + var² for a complex mean.
-                                    const double se2 =
-                                        2.0 * std::norm(mean) * var_mean + var_mean * var_mean;
-                                    variance += 0.25 * c * c * se2;
+                                const Band& bd = bands[l];
+                                const double n_o = reflection ? bd.n1 : bd.n2;
+                                const V3 q = (wi * (-bd.k0 * bd.n1)) + (dirs[d] * (-bd.k0 * n_o));
+                                const double transform = std::norm(s.WindowTransform(q.x, q.y));
+                                for (std::size_t field = 0; field < kFields; ++field) {
+                                    const double weight = field == 2 ? transform : 1.0;
+                                    for (int pol = 0; pol < 2; ++pol) {
+                                        const std::size_t at = slot(field, d, l, pol);
+                                        const cd mean = sum[at] / n;
+                                        const double var_mean =
+                                            std::max(0.0, sum2[at] / n - std::norm(mean)) /
+                                            (n - 1.0);
+                                        value[field] +=
+                                            0.5 * c * weight * (std::norm(mean) - var_mean);
+                                        if (field != 0) continue;
+                                        floor += 0.5 * c * var_mean;
+                                        // Var(|mean|²) ≈ 2|I|²·var + var² for a complex mean.
+                                        const double se2 =
+                                            2.0 * std::norm(mean) * var_mean + var_mean * var_mean;
+                                        variance += 0.25 * c * c * se2;
+                                    }
                                 }
                             }
                             // Unbiased but noisy: clamped so the BSDF stays >= 0.
-                            out.f[l][b] = std::max(0.0, value / double(n_dirs));
+                            out.f[l][b] = std::max(0.0, value[0] / double(n_dirs));
+                            masked_bins[l][b] = std::max(0.0, value[1] / double(n_dirs));
+                            out.coherent[l][b] = std::max(0.0, value[2] / double(n_dirs));
                             noise_bins[l][b] = floor / double(n_dirs);
                             out.standard_error[l][b] = std::sqrt(variance) / double(n_dirs);
                         }
@@ -1066,15 +1325,69 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                 tbb::simple_partitioner());
         });
         evaluations = updates * active.bins.size();
+        // Φ1_msk of C5 Eq 20 by its own samples of A': the first hit's mirror
+        // (and refracted) ray meets the surface again. Each sample carries
+        // w·mass/∫w², the incident flux's density over the window's.
+        constexpr std::uint64_t kGeometricSamples = 16384;
+        const ms_u32 stream = 0xFFFFFFFFu;  // no bin has this index
+        out.masked_geometric.assign(n_lambda, 0.0);
+        std::uint64_t geo_rays = 0;
+        for (std::uint64_t u = 0; u < kGeometricSamples; ++u) {
+            double x, y;
+            sample_point(MsSampleKey(key, ms_u32(u), stream), x, y);
+            const Impl::Hit hit = s.FirstHit(x, y, down, geo_rays);
+            if (!hit.hit) continue;
+            const V3 n = s.FaceNormal(hit.prim);
+            const V3 m = from_below ? n * -1.0 : n;
+            const double cos_i = Dot(m, wi);
+            if (cos_i <= kGrazing) continue;
+            V3 local = hit.position;
+            if (s.scene.periodic) {
+                local.x -= s.tile_w * std::floor((local.x - s.scene.footprint[0]) / s.tile_w);
+                local.y -= s.tile_h * std::floor((local.y - s.scene.footprint[1]) / s.tile_h);
+            }
+            const double weight = s.Window(x, y) * mass / power / double(kGeometricSamples);
+            const V3 mirror = m * (2.0 * cos_i) - wi;
+            const bool mirror_masked =
+                (mirror.z > 0.0) == upper_refl && !s.Unoccluded(local + m * eps, mirror, geo_rays);
+            for (std::size_t l = 0; l < n_lambda; ++l) {
+                const Band& bd = bands[l];
+                const FacetFresnel fr = LookUp(bd.table, cos_i);
+                if (mirror_masked) {
+                    out.masked_geometric[l] +=
+                        weight * 0.5 * (std::norm(fr.r_s) + std::norm(fr.r_p));
+                }
+                if (transmits && fr.cos_t > 0.0) {
+                    const double eta = bd.n1 / bd.n2;
+                    const V3 refracted = wi * -eta + m * (eta * cos_i - fr.cos_t);
+                    if ((refracted.z > 0.0) != upper_refl &&
+                        !s.Unoccluded(local - m * eps, refracted, geo_rays)) {
+                        out.masked_geometric[l] += weight * 0.5 * (fr.t_s + fr.t_p);
+                    }
+                }
+            }
+        }
+        rays += geo_rays;
+        const double omega = grid.projected_solid_angle();
+        out.masked_wave.assign(n_lambda, 0.0);
+        for (std::size_t l = 0; l < n_lambda; ++l) {
+            for (std::size_t b = 0; b < grid.bin_count(); ++b) {
+                out.masked_wave[l] += masked_bins[l][b] * omega;
+            }
+        }
     }
     s.embree.Check("tracing visibility rays");
 
     const double omega = grid.projected_solid_angle();
     const std::size_t per = grid.bins_per_hemisphere();
+    out.coherent_reflected.assign(n_lambda, 0.0);
+    out.coherent_transmitted.assign(n_lambda, 0.0);
     for (std::size_t l = 0; l < n_lambda; ++l) {
         for (std::size_t b = 0; b < grid.bin_count(); ++b) {
             const bool upper = b < per;
             (upper == upper_refl ? out.reflected[l] : out.transmitted[l]) += out.f[l][b] * omega;
+            (upper == upper_refl ? out.coherent_reflected[l] : out.coherent_transmitted[l]) +=
+                out.coherent[l][b] * omega;
             if (!noise_bins.empty()) out.noise[l] += noise_bins[l][b] * omega;
         }
     }

@@ -1,7 +1,8 @@
 // The wave-optics first bounce of modes WS and WM (see
 // ../../include/microscatter/bsdf/wave.h for the model): one slice per
 // incident direction, all wavelengths at once (they share the visibility
-// rays), on the host's threads with Embree for visibility.
+// rays), visibility by Embree on the host's threads, the facet integral's
+// phasor sums there too or in an OpenCL kernel (kernels/wave.cl).
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "backend.h"
+#include "kernels/phase.h"
 #include "microscatter/bsdf/directions.h"
 #include "microscatter/bsdf/material.h"
 #include "microscatter/bsdf/wave.h"
@@ -24,6 +26,7 @@ struct WavePlan {
     double cost = 0.0;          // facet: evaluations; Monte Carlo: samples
     double facet_cost = 0.0;    // what the facet integral would take (evaluations)
     std::string reason;
+    std::string warning;  // when the facet integral under-resolves the peaks, else empty
 };
 
 struct WaveSlice {
@@ -37,17 +40,60 @@ struct WaveSlice {
     // (Σ over bins of the variance of its phasor means, as a flux fraction),
     // which the debiasing removes only in expectation; 0 for the facet integral.
     std::vector<double> noise;
+    // Per wavelength, per bin: the coherent part of f (C5 §4): the far field
+    // of the mean surface, a flat interface whose amplitude is the
+    // window-weighted (w²) mean of a·e^{i q_z z} over the lit and seen
+    // surface, |χ·W̃(q_t)|², W̃ the window's transform. The incoherent
+    // (diffracted) part is f − coherent: by Parseval the cross term between
+    // the two fields integrates to zero over the specular peak, not bin by bin.
+    std::vector<std::vector<double>> coherent;
+    std::vector<double> coherent_reflected, coherent_transmitted;  // Σ coherent·Ω per hemisphere
+    // C5 Eq 20 per wavelength, as fractions of the incident flux: the first
+    // bounce's light toward directions where the surface masks it, by wave
+    // optics (|S_msk|², visibility toward ωo inverted) and by geometric
+    // optics (Φ1_msk: facets whose mirror or refracted ray meets the surface
+    // again, which the path tracer's indirect term carries on). Their
+    // difference is the masked diffracted light the model omits (f_lost).
+    std::vector<double> masked_wave, masked_geometric;
     std::uint64_t rays = 0;
     std::uint64_t evaluations = 0;  // phase evaluations (facet) or samples (Monte Carlo)
     double seconds = 0.0;
 };
 
+// The facet integral's phasor sums of one slice (a chunk of its bins), as
+// the evaluators take them: every row's n_sub² directions × wavelengths, s
+// and p, into out[((row·n_sub² + k)·n_lambda + l)·2 + pol].
+struct WaveRows {
+    MsWaveParams params{};
+    std::vector<MsWaveFacet> facets;          // lit facets
+    std::vector<MsWaveAmplitude> amplitudes;  // [(l·2 + side)·facets + f], side 1: transmission
+    std::vector<double> k;                    // 3 per wavelength, see MsWaveParams
+    std::vector<std::uint32_t> list;          // the rows' facet indices
+    std::vector<MsWaveRow> rows;
+};
+
+// An evaluator of WaveRows on another device (the host's own shares vertex
+// phases between facets and lives in wave.cpp).
+class WaveKernel {
+  public:
+    virtual ~WaveKernel() = default;
+    virtual std::string device() const = 0;
+    // out is resized to rows × n_sub² × n_lambda × 2.
+    virtual void Evaluate(const WaveRows& rows, std::vector<MsCx>& out) = 0;
+};
+
+// The OpenCL evaluator (kernels/wave.cl, double precision): device as for
+// MakeOpenClBackend. RuntimeFailure if there is no such device, it lacks
+// cl_khr_fp64, or the kernel does not build (or OpenCL is not built in).
+std::unique_ptr<WaveKernel> MakeOpenClWaveKernel(const std::string& device);
+
 class WaveSolver {
   public:
     // scene: as for the path tracer (its face normals decide the sides).
+    // kernel: evaluates the facet integral's sums (null: the host's threads).
     // RuntimeFailure if Embree cannot build the visibility scene.
     WaveSolver(const TraceScene& scene, const Material& material, const WaveOptions& options,
-               int threads);
+               int threads, std::unique_ptr<WaveKernel> kernel = nullptr);
     ~WaveSolver();
     WaveSolver(const WaveSolver&) = delete;
     WaveSolver& operator=(const WaveSolver&) = delete;
@@ -68,5 +114,11 @@ class WaveSolver {
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
+
+static_assert(sizeof(MsCx) == 16, "MsCx must match the OpenCL layout");
+static_assert(sizeof(MsWaveFacet) == 144, "MsWaveFacet must match the OpenCL layout");
+static_assert(sizeof(MsWaveAmplitude) == 64, "MsWaveAmplitude must match the OpenCL layout");
+static_assert(sizeof(MsWaveRow) == 56, "MsWaveRow must match the OpenCL layout");
+static_assert(sizeof(MsWaveParams) == 96, "MsWaveParams must match the OpenCL layout");
 
 }  // namespace microscatter::bsdf::detail

@@ -9,6 +9,7 @@ microscatter_add_test(NAME bsdf_simulate SOURCES simulate_test.cpp DEPS microsca
 if(MICROSCATTER_ENABLE_OPENCL)
   microscatter_add_test(NAME bsdf_opencl_backend SOURCES opencl_backend_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS stats)
   target_include_directories(test_bsdf_opencl_backend PRIVATE ${PROJECT_SOURCE_DIR}/libs/bsdf)
+  microscatter_add_test(NAME bsdf_wave_opencl SOURCES wave_opencl_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 endif()
 add_test(NAME bsdfgen_app
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bsdfgen_test.sh $<TARGET_FILE:bsdfgen_app>

@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "microscatter/microgeom/procedural.h"
+#include "test_meshes.h"
 
 namespace bs = microscatter::bsdf;
 namespace mg = microscatter::microgeom;
@@ -18,24 +19,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 // z = h(x, y) on an n × n grid over [0, l]², periodic (h must be).
 mg::Mesh Surface(const std::function<double(double, double)>& h, double l, int n) {
-    mg::Mesh mesh;
-    for (int j = 0; j <= n; ++j) {
-        for (int i = 0; i <= n; ++i) {
-            const double x = l * i / n, y = l * j / n;
-            mesh.positions.push_back(mg::Vec3f{float(x), float(y), float(h(x, y))});
-        }
-    }
-    auto at = [&](int i, int j) { return unsigned(j * (n + 1) + i); };
-    for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n; ++i) {
-            mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-            mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-        }
-    }
-    mesh.tiling.tile = mg::Box2{0.0, 0.0, l, l};
-    mesh.tiling.periodic = true;
-    mesh.source = "test surface";
-    return mesh;
+    return microscatter::test::Heightfield(h, l, l, n, n, true);
 }
 
 // An egg crate of period p and amplitude a.

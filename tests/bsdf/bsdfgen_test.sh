@@ -41,6 +41,21 @@ head -2 "$work/ws.csv" | tail -1 | grep -q "^hemisphere,i,j,x,y,z,theta_o_deg,ph
     fail "slice to EXR: $(cat "$work/exr.err")"
 grep -q "wavelength 550 nm" "$work/exr.err" || fail "EXR did not pick 550 nm: $(cat "$work/exr.err")"
 [ -s "$work/ws.exr" ] || fail "no EXR"
+# The coherent part: all of a flat mirror's light (info's column, the CSV's
+# and the slice term); a geometric-optics file has none, and says so.
+grep -q '"coherent_reflected": 0.49' "$work/ws.json" || grep -q '"coherent_reflected": 0.5' "$work/ws.json" ||
+    fail "WS flat mirror coherent part: $(grep coherent_reflected "$work/ws.json")"
+"$tool" info "$work/ws.bsdf" | grep -q "f_lost" || fail "info lacks the f_lost column"
+head -2 "$work/ws.csv" | tail -1 | grep -q "coherent_450nm" || fail "CSV lacks the coherent column"
+"$tool" slice "$work/ws.bsdf" --term coherent --log -o "$work/coherent.png" 2>/dev/null ||
+    fail "slice --term coherent"
+set +e
+"$tool" slice "$work/flat.bsdf" --term coherent -o "$work/none.png" 2>"$work/term.err"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "--term coherent of a GS file gave exit code $rc"
+grep -q "wave-optics modes" "$work/term.err" || fail "--term coherent message: $(cat "$work/term.err")"
+[ ! -e "$work/none.png" ] || fail "--term coherent of a GS file wrote a picture"
 
 # Bad input: exit 1, a message naming the problem, the old output untouched.
 cp "$work/flat.bsdf" "$work/keep.bsdf"

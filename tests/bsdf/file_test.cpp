@@ -110,7 +110,12 @@ void ExpectSliceEqual(const Slice& a, const Slice& b, bool bins) {
         ExpectBitEqual(a.direct, b.direct, "direct");
         ExpectBitEqual(a.indirect, b.indirect, "indirect");
         ExpectBitEqual(a.standard_error, b.standard_error, "standard_error");
+        ExpectBitEqual(a.coherent, b.coherent, "coherent");
     }
+    EXPECT_EQ(a.wave.coherent_reflected, b.wave.coherent_reflected);
+    EXPECT_EQ(a.wave.coherent_transmitted, b.wave.coherent_transmitted);
+    EXPECT_EQ(a.wave.masked_wave, b.wave.masked_wave);
+    EXPECT_EQ(a.wave.masked_geometric, b.wave.masked_geometric);
     ExpectEnergyEqual(a.energy, b.energy);
     ExpectEnergyEqual(a.energy_standard_error, b.energy_standard_error);
     EXPECT_EQ(a.samples, b.samples);
@@ -209,6 +214,28 @@ TEST_F(BsdfFileTest, RoundTripKeepsEveryFieldAndBinBitForBit) {
     const std::string path = Path("table.exr");
     WriteBsdfFile(path, table);
     ExpectTableEqual(table, ReadBsdfFile(path), true);
+}
+
+// The wave-optics modes' coherent channel and terms (C5 §4, Eq 20).
+TEST_F(BsdfFileTest, RoundTripOfTheWaveModesCoherentPartAndTerms) {
+    BsdfTable table = MakeTable();
+    table.metadata.mode = Mode::kWM;
+    for (std::size_t i = 0; i < table.slices.size(); ++i) {
+        Slice& s = table.slices[i];
+        s.coherent.resize(s.direct.size());
+        for (std::size_t b = 0; b < s.direct.size(); ++b) {
+            s.coherent[b] = b % 5 == 0 ? s.direct[b] : 0.25f * s.direct[b] + 1e-30f;
+        }
+        s.wave = {0.125 + double(i), 1.0 / 3.0, 0.0625, 0.5 + 1e-12};
+    }
+    const std::string path = Path("wave.exr");
+    WriteBsdfFile(path, table);
+    ExpectTableEqual(table, ReadBsdfFile(path), true);
+    ExpectTableEqual(table, ReadBsdfSummary(path), false);
+    // A slice whose coherent part does not fit the grid is not written.
+    table.slices[3].coherent.pop_back();
+    EXPECT_THROW(WriteBsdfFile(Path("bad.exr"), table), InvalidArgument);
+    EXPECT_FALSE(fs::exists(Path("bad.exr")));
 }
 
 TEST_F(BsdfFileTest, RoundTripOfAnAchromaticSingleSliceTable) {

@@ -18,6 +18,7 @@
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/mesh.h"
 #include "microscatter/spectral/fresnel.h"
+#include "test_meshes.h"
 
 namespace bs = microscatter::bsdf;
 namespace mg = microscatter::microgeom;
@@ -65,51 +66,8 @@ cd TriangleQuadrature(cd alpha, cd beta) {
     return sum;
 }
 
-// A heightfield patch z = h(x, y) on [0, lx] × [0, ly], nx × ny quads, normals up.
-mg::Mesh Heightfield(const std::function<double(double, double)>& h, double lx, double ly, int nx,
-                     int ny, bool periodic = false) {
-    mg::Mesh mesh;
-    for (int j = 0; j <= ny; ++j) {
-        for (int i = 0; i <= nx; ++i) {
-            const double x = lx * i / nx, y = ly * j / ny;
-            mesh.positions.push_back(mg::Vec3f{float(x), float(y), float(h(x, y))});
-        }
-    }
-    auto at = [&](int i, int j) { return unsigned(j * (nx + 1) + i); };
-    for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-            mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-            mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-        }
-    }
-    mesh.tiling.tile = mg::Box2{0.0, 0.0, lx, ly};
-    mesh.tiling.periodic = periodic;
-    mesh.source = "test heightfield";
-    return mesh;
-}
-
-// A profile z(x) given by a polyline (x_k, z_k), x increasing or repeated for
-// a vertical wall, extruded along y over [0, ly] in ny rows; normals up (a
-// wall stepping up faces −x).
-mg::Mesh Profile(const std::vector<std::pair<double, double>>& xz, double ly, int ny) {
-    mg::Mesh mesh;
-    const int nx = int(xz.size()) - 1;
-    for (int j = 0; j <= ny; ++j) {
-        for (const auto& [x, z] : xz) {
-            mesh.positions.push_back(mg::Vec3f{float(x), float(ly * j / ny), float(z)});
-        }
-    }
-    auto at = [&](int i, int j) { return unsigned(j * (nx + 1) + i); };
-    for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-            mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-            mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-        }
-    }
-    mesh.tiling.tile = mg::Box2{xz.front().first, 0.0, xz.back().first, ly};
-    mesh.source = "test profile";
-    return mesh;
-}
+using microscatter::test::Heightfield;
+using microscatter::test::Profile;
 
 struct Pol {
     cd s, p;
@@ -255,6 +213,13 @@ TEST(Wave, FlatMirrorSendsItsReflectanceToTheSpecularPeak) {
         const double sx = -std::sin(theta * kPi / 180.0);
         EXPECT_NEAR(EnergyNear(t, s, true, sx, 0.15), expected, 1e-3) << theta;
         EXPECT_EQ(s.energy.transmitted_direct, 0.0);
+        // All of it is coherent (the mean surface is the surface; the window
+        // lies within the patch, so its unclipped transform is exact to
+        // 1e-3), and nothing is masked.
+        EXPECT_NEAR(s.wave.coherent_reflected, s.energy.reflected_direct, 1e-3) << theta;
+        EXPECT_EQ(s.wave.coherent_transmitted, 0.0);
+        EXPECT_EQ(s.wave.masked_wave, 0.0);
+        EXPECT_EQ(s.wave.masked_geometric, 0.0);
     }
     // A periodic tile smaller than the window: its copies within 4.3 σ carry
     // the window (constant across each facet of σ/2 there).
@@ -548,6 +513,10 @@ TEST(Wave, RoughSurfaceCoherentSpecularIsTheTilesMeanPhase) {
         if (std::lround(d.x / spacing) == 0 && std::lround(d.y / spacing) == 0) coherent += e;
     }
     EXPECT_NEAR(coherent, std::norm(mean), 2e-3);
+    // The coherent part the model stores is that order alone (the tile's
+    // mean field: no neighbouring orders' tails), and the rest is diffracted.
+    EXPECT_NEAR(s.wave.coherent_reflected, std::norm(mean), 1e-3);
+    EXPECT_GT(s.energy.reflected_direct - s.wave.coherent_reflected, 0.3);
     EXPECT_NEAR(total, s.energy.reflected_direct, 1e-6);  // bins stored as float
     EXPECT_NEAR(total, 1.0, 0.01);  // a mirror, slopes ~0.1: Kirchhoff conserves to ~1e-2
     // And the tile is a fair draw: its coherent part lies within a factor 2 of
@@ -555,4 +524,52 @@ TEST(Wave, RoughSurfaceCoherentSpecularIsTheTilesMeanPhase) {
     const double g = std::pow(4 * kPi * sq / lambda, 2);
     EXPECT_GT(std::norm(mean), 0.5 * std::exp(-g));
     EXPECT_LT(std::norm(mean), 2.0 * std::exp(-g));
+}
+
+// C5 Eq 20 on V-grooves of 40° walls under normal incidence (a mirror, no
+// window): every wall's mirror ray leaves at 80° from the normal, 10° above
+// the horizon; from the lower part of a wall it meets the groove's other
+// wall, from the upper part it clears the next ridge: depths above
+// 2·tan 10°/(tan 40° + tan 10°) = 0.347 of the wall escape, so geometric
+// optics masks 0.653 of the first bounce (walls cut into 32 strips, whose
+// centroids decide: to ±0.02). Wave optics sends light toward the same
+// masked directions around 80°, spread by diffraction over λ/(wall width):
+// for a groove of 40 µm (walls 26 µm, 52 λ) it agrees with geometric optics,
+// so f_lost is small (one groove, 20 µm long: without a window the whole
+// patch is coherent and its peaks, λ/L wide, must stay resolvable); for grooves of 2 µm (walls 2.6
+// λ) the spread reaches visible directions and the horizon, and f_lost says how much of the first
+// bounce the model mis-assigns.
+TEST(Wave, MaskedDiffractedLightOfVGrooves) {
+    auto grooves = [](double pitch, int count, int strips, double wall_deg = 40.0) {
+        const double depth = 0.5 * pitch * std::tan(wall_deg * kPi / 180.0);
+        std::vector<std::pair<double, double>> xz;
+        for (int k = 0; k < count; ++k) {
+            for (int i = 0; i < 2 * strips; ++i) {
+                const double u = double(i) / strips;  // 0..2 across the groove
+                xz.push_back({(k + 0.5 * u) * pitch, -depth * (u <= 1.0 ? u : 2.0 - u)});
+            }
+        }
+        xz.push_back({count * pitch, 0.0});
+        return Profile(xz, 0.5 * pitch, 1);
+    };
+    const double tan10 = std::tan(10.0 * kPi / 180.0), tan40 = std::tan(40.0 * kPi / 180.0);
+    const double masked = 1.0 - 2.0 * tan10 / (tan40 + tan10);
+    double lost_large = 0.0, lost_small = 0.0;
+    for (double pitch : {40.0, 2.0}) {
+        bs::SimulationOptions o = WaveOptions(0.0, 0.0, 64);
+        const auto t = bs::Simulate(grooves(pitch, 1, 32), bs::Material::Mirror(1.0), o);
+        const bs::Slice& s = t.slices.at(0);
+        EXPECT_NEAR(s.wave.masked_geometric, masked, 0.02) << pitch;
+        EXPECT_GE(s.wave.masked_wave, 0.0);
+        (pitch > 10 ? lost_large : lost_small) = s.wave.lost();
+        EXPECT_NE(t.metadata.notes.find("f_lost"), std::string::npos);
+    }
+    // Walls of 60°: the mirror rays point 30° below the horizon, into the
+    // surface; no outgoing bin could hold them, so Eq 20 has nothing to
+    // compare there (the path tracer carries them on).
+    const auto steep = bs::Simulate(grooves(40.0, 1, 32, 60.0), bs::Material::Mirror(1.0),
+                                    WaveOptions(0.0, 0.0, 32));
+    EXPECT_EQ(steep.slices.at(0).wave.masked_geometric, 0.0);
+    EXPECT_LT(std::abs(lost_large), 0.01);  // measured 4e-4
+    EXPECT_LT(lost_small, -0.2);            // measured -0.34
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string_view>
 
 #include "microscatter/bsdf/table.h"
 #include "microscatter/image/image.h"
@@ -23,8 +24,10 @@ struct SlicePictureOptions {
     double exposure = 0.0;
     double log2_min = -10.0;
     double log2_max = 10.0;
-    // Which term: direct + indirect (default), or one of them.
-    enum class Term { kTotal, kDirect, kIndirect } term = Term::kTotal;
+    // Which term: direct + indirect (default), or one of them; for the
+    // wave-optics modes also the coherent part (Slice::coherent) or all but
+    // it (incoherent: total − coherent, clamped at 0).
+    enum class Term { kTotal, kDirect, kIndirect, kCoherent, kIncoherent } term = Term::kTotal;
     bool apply_normalisation = true;
     // Draw the unit circle and a colour bar with its labels (kLog2).
     bool annotate = true;
@@ -72,6 +75,13 @@ image::ByteImage RenderSlicePicture(const BsdfTable& table, std::size_t incident
 // RenderSlicePicture.
 std::string SliceCsv(const BsdfTable& table, std::size_t incident_index,
                      bool apply_normalisation = true);
+
+// A term by name: "total", "direct", "indirect", "coherent", "incoherent";
+// InvalidArgument listing them otherwise.
+SlicePictureOptions::Term ParseSliceTerm(std::string_view name);
+// One bin's raw value of a term; InvalidArgument for the coherent terms of a
+// slice that has none (modes GS and GM).
+double TermValue(const Slice& slice, std::size_t bin, SlicePictureOptions::Term term);
 
 // One wavelength's slice as a 1-channel float image of W × 2H pixels, the
 // upper hemisphere on top, in the bins' layout (OutgoingGrid): the term's raw

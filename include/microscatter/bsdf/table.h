@@ -65,6 +65,24 @@ enum class Normalisation {
 std::string_view NormalisationName(Normalisation normalisation);  // "none", "dssf"
 Normalisation ParseNormalisation(std::string_view name);
 
+// The wave-optics modes' account of their first bounce (C5 §4 and Eq 20),
+// as fractions of the incident flux; all zero in GS and GM.
+struct WaveTerms {
+    // The coherent part (the specular far field of the mean surface, see
+    // Slice::coherent) in each hemisphere.
+    double coherent_reflected = 0.0;
+    double coherent_transmitted = 0.0;
+    // Light of the first bounce toward directions where the surface masks
+    // it: by wave optics (visibility toward ωo inverted) and by geometric
+    // optics (mirror and refracted rays that meet the surface again, which
+    // the multiple-scattering term carries on).
+    double masked_wave = 0.0;
+    double masked_geometric = 0.0;
+    // C5 Eq 20's f_lost integrated over the slice: the masked diffracted
+    // light the model omits (negative: the model double counts that much).
+    double lost() const { return masked_wave - masked_geometric; }
+};
+
 struct Slice {
     IncidentDirection incident;
     double wavelength_nm = 550.0;
@@ -72,6 +90,12 @@ struct Slice {
     std::vector<float> direct;
     std::vector<float> indirect;
     std::vector<float> standard_error;  // of direct + indirect, per bin
+    // Modes WS and WM (else empty): the part of `direct` that is coherent
+    // (C5 §4), the specular far field of the mean surface; the incoherent
+    // (diffracted) part is direct − coherent, whose sum over the specular
+    // peak is exact, not bin by bin (the fields' cross term).
+    std::vector<float> coherent;
+    WaveTerms wave;
     EnergyTerms energy;
     EnergyTerms energy_standard_error;
     std::uint64_t samples = 0;
