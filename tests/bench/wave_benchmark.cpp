@@ -10,6 +10,10 @@
 //   Sq 40 nm, correlation 1 µm; θi = 30°, σ = 4 µm, 33×33 bins): the relative
 //   L2 error over the bins against the facet integral at 4 directions a bin
 //   axis, for both integrators.
+// Integrator 0 is the facet integral on the host's threads, 1 Monte Carlo,
+// 2 the facet integral with its phasor sums in the OpenCL kernel
+// (kernels/wave.cl; PoCL on the CPU here, where it shows the kernel's cost
+// against the host's shared corner phases, a GPU elsewhere).
 // * BM_WmSlice: one WM slice of the demo's HEMISPHERES glass patch at 8
 //   wavelengths and the thesis' 5 M samples (target: at most 10 s here),
 //   with the integrator --mode WM picks.
@@ -17,10 +21,12 @@
 
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <map>
 #include <memory>
 #include <random>
 
+#include "../bsdf/test_meshes.h"
 #include "microscatter/bsdf/simulate.h"
 #include "microscatter/microgeom/procedural.h"
 
@@ -32,27 +38,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A periodic heightfield tile z = h(x, y) on [0, l]² with n × n quads.
+// A periodic heightfield tile z = h(x, y) on [0, lx] × [0, ly].
 mg::Mesh Tile(const std::function<double(double, double)>& h, double lx, double ly, int nx,
               int ny) {
-    mg::Mesh mesh;
-    for (int j = 0; j <= ny; ++j) {
-        for (int i = 0; i <= nx; ++i) {
-            const double x = lx * i / nx, y = ly * j / ny;
-            mesh.positions.push_back(mg::Vec3f{float(x), float(y), float(h(x, y))});
-        }
-    }
-    auto at = [&](int i, int j) { return unsigned(j * (nx + 1) + i); };
-    for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-            mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-            mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-        }
-    }
-    mesh.tiling.tile = mg::Box2{0.0, 0.0, lx, ly};
-    mesh.tiling.periodic = true;
-    mesh.source = "benchmark tile";
-    return mesh;
+    return microscatter::test::Heightfield(h, lx, ly, nx, ny, true);
 }
 
 constexpr double kPeriod = 2.0, kAmplitude = 0.05, kLambda = 0.5, kTheta = 20.0;
@@ -96,9 +85,11 @@ bs::SimulationOptions WaveOptions(double theta, double sigma, int res, int integ
     o.boundary = bs::Boundary::kPeriodic;
     o.crease_deg = 0.0;
     o.threads = 2;
-    if (integrator == 0) {
+    if (integrator == 0 || integrator == 2) {
         o.wave.integrator = bs::WaveIntegrator::kFacet;
         o.wave.direction_subsamples = int(level);
+        // 2: the phasor sums in the OpenCL kernel (PoCL on this machine's CPU).
+        o.backend = integrator == 2 ? bs::BackendKind::kOpenCl : bs::BackendKind::kEmbree;
     } else {
         o.wave.integrator = bs::WaveIntegrator::kMonteCarlo;
         o.samples = std::uint64_t(level * res * res * kPi / 4);  // `level` samples per bin
@@ -106,7 +97,17 @@ bs::SimulationOptions WaveOptions(double theta, double sigma, int res, int integ
     return o;
 }
 
+// Integrator 2 needs an OpenCL device.
+bool Skip(benchmark::State& state) {
+    if (state.range(0) != 2) return false;
+    const std::vector<std::string> lines = bs::ListOpenClDevices();
+    if (!lines.empty() && lines.front().rfind("0:", 0) == 0) return false;
+    state.SkipWithError(("no OpenCL device: " + lines.front()).c_str());
+    return true;
+}
+
 void BM_GratingErrorVsTime(benchmark::State& state) {
+    if (Skip(state)) return;
     static const mg::Mesh grating = [] {
         return Tile([](double x, double) { return GratingHeight(x); }, kPeriod, kPeriod, kChords,
                     1);
@@ -167,6 +168,7 @@ mg::Mesh RoughTile() {
 }
 
 void BM_RoughErrorVsTime(benchmark::State& state) {
+    if (Skip(state)) return;
     static const mg::Mesh rough = RoughTile();
     static const bs::BsdfTable reference =
         bs::Simulate(rough, bs::Material::Mirror(1.0), WaveOptions(30.0, 4.0, 33, 0, 4));
@@ -208,13 +210,13 @@ void BM_WmSlice(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_GratingErrorVsTime)
-    ->ArgsProduct({{0}, {1, 2, 3, 4}})
+    ->ArgsProduct({{0, 2}, {1, 2, 3, 4}})
     ->ArgsProduct({{1}, {30, 100, 300, 1000, 3000, 10000}})
     ->ArgNames({"integrator", "level"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_RoughErrorVsTime)
-    ->ArgsProduct({{0}, {1, 2, 3}})
+    ->ArgsProduct({{0, 2}, {1, 2, 3}})
     ->ArgsProduct({{1}, {30, 100, 300, 1000, 3000}})
     ->ArgNames({"integrator", "level"})
     ->Unit(benchmark::kMillisecond)

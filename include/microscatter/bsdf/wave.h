@@ -29,6 +29,15 @@
 //
 // f·cosθo integrated over the outgoing hemisphere is the fraction of the
 // incident flux on the window that the first bounce sends there.
+//
+// Also computed (table.h: Slice::coherent, WaveTerms): the coherent part
+// (C5 §4), I_coh = χ·W̃(q_t) with χ = ∫ w² V V a e^{i q_z z} dA / ∫ w² dA′
+// the mean field of the surface (the tile's mean on a periodic tile) and
+// W̃ the window's transform — all of a flat interface's light, exp(−g) of a
+// rough one's; and C5 Eq 20's masked light: I with V(x,ωo) replaced by
+// 1 − V (lit facets masked toward ωo) against geometric optics' first bounce
+// that meets the surface again, their difference the masked diffracted light
+// that the multiple-scattering term does not carry (f_lost).
 #pragma once
 
 #include <complex>
@@ -40,7 +49,9 @@ namespace microscatter::bsdf {
 //   kFacet        the closed-form integral of the plane-wave phase over each
 //                 flat triangle (physical optics), visibility tested at its
 //                 centroid, the window at its centroid; deterministic, cost
-//                 triangles × bins × wavelengths.
+//                 triangles × bins × wavelengths. Its phasor sums run on the
+//                 host's threads or, with the OpenCL backend, in an OpenCL
+//                 kernel (kernels/wave.cl), with the same formulas.
 //   kMonteCarlo   the thesis' estimator (C5 App. A): per progressive update
 //                 one point on the projected area A' (distributed as the
 //                 window) and one direction in each outgoing bin, summed into
