@@ -2,8 +2,9 @@
 // phase integral against quadrature; flat mirror and dielectric (Fresnel R
 // and T into the specular and refracted peaks); a sinusoidal grating's order
 // efficiencies against the Kirchhoff result J_m²(kA(cosθi + cosθm)); the
-// binary grating of phase depth π (η0 = 0, odd orders 4/(mπ)²); large smooth
-// features, where WS must approach GS. The facet integral is deterministic:
+// binary grating of phase depth π (η0 = 0, odd orders 4/(mπ)²); the coherent
+// part and C5 Eq 20's masked light. (Large smooth features, where WS must
+// approach GS: wave_limit_test.cpp.) The facet integral is deterministic:
 // its tolerances are the model's own approximations, stated per test.
 #include "microscatter/bsdf/wave.h"
 
