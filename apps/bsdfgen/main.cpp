@@ -463,7 +463,8 @@ void RunAnalysis(const RunArgs& a, const std::string& command_line) {
             {"multiple_scattering_weight", r.multiple_weight},
             {"coherence_length_um", r.coherence_length_um},
             {"patch_um", r.patch_um},
-            {"periodic", r.periodic}});
+            {"periodic", r.periodic},
+            {"order_spacing", r.order_spacing}});
         return;
     }
     std::cout << fmt::format("{}: {}\nrecommended mode: {}\n", mesh.source, material.Describe(),

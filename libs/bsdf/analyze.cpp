@@ -104,6 +104,22 @@ ModelAnalysis detail::AnalyzeChecked(const microgeom::Mesh& mesh, const Material
                 "which geometric optics spreads over the slopes",
                 a.sq_um, a.rayleigh_g, std::exp(-a.rayleigh_g)));
         }
+        // A grating: the period, not the curvature, sets the diffraction of
+        // a periodic surface with flat faces (a ridged or binary profile has
+        // no curvature at all). Its orders are resolved, and geometric
+        // optics smears them, when they lie more than half a bin apart.
+        if (a.periodic && (a.coherence_length_um <= 0.0 || a.coherence_length_um >= a.patch_um)) {
+            a.order_spacing = lambda_max / a.patch_um;
+            const double bin = 2.0 / std::min(options.grid.width, options.grid.height);
+            if (a.order_spacing > 0.5 * bin) {
+                wave = true;
+                a.reasons.push_back(fmt::format(
+                    "the {:.3g} um tile repeats within the coherence window: a grating whose "
+                    "orders lie {:.3g} apart in direction cosine, {:.2g} bins at this resolution, "
+                    "which geometric optics smears into its slope distribution",
+                    a.patch_um, a.order_spacing, a.order_spacing / bin));
+            }
+        }
         if (!wave) {
             a.reasons.push_back(fmt::format(
                 "features of {:.3g} wavelengths and Rayleigh roughness g = {:.3g}: rough and "

@@ -73,6 +73,25 @@ TEST(Analyze, OpticallySmoothRipplesNeedWaveSingleScattering) {
     EXPECT_TRUE(Mentions(a.reasons, "Rayleigh"));
 }
 
+// A V-grating of flat faces (slopes ±0.36): no curvature to measure, so the
+// period decides. At 4 µm its orders lie λ/P ≈ 0.19 apart (at 755 nm), many
+// bins: a grating, WS. At 400 µm the sun's window (50 µm) does not span a
+// period: no grating orders, and the faces reflect as geometric optics says.
+TEST(Analyze, PeriodicGratingOfFlatFacesNeedsWaveOptics) {
+    auto grating = [](double p) {
+        return microscatter::test::Heightfield(
+            [p](double x, double) { return 0.18 * p * (1.0 - std::abs(2.0 * x / p - 1.0)); }, p, p,
+            2, 1, true);
+    };
+    const auto fine = bs::AnalyzeModel(grating(4.0), bs::Material::Mirror(1.0), Options(0.0));
+    EXPECT_EQ(fine.recommended, bs::Mode::kWS);
+    EXPECT_TRUE(Mentions(fine.reasons, "grating"));
+    EXPECT_NEAR(fine.order_spacing, fine.wavelength_max_nm * 1e-3 / 4.0, 1e-9);
+    const auto coarse = bs::AnalyzeModel(grating(400.0), bs::Material::Mirror(1.0), Options(0.0));
+    EXPECT_EQ(coarse.order_spacing, 0.0);
+    EXPECT_EQ(coarse.recommended, bs::Mode::kGS);
+}
+
 // Hemispheres of 2 µm radius: features of 5 wavelengths, and light bounces
 // between the caps and the ground: WM, the thesis' model.
 TEST(Analyze, WavelengthScaleBumpsNeedTheCombinedModel) {

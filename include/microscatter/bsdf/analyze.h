@@ -39,6 +39,10 @@ struct ModelAnalysis {
     double coherence_length_um = 0.0;  // 6σ of the window (0: none)
     double patch_um = 0.0;             // the footprint's larger side
     bool periodic = false;
+    // A periodic tile under a window that spans it diffracts as a grating:
+    // its orders lie λ/P apart in direction cosine (longest wavelength,
+    // larger side); 0 when open or the window is narrower than the tile.
+    double order_spacing = 0.0;
 };
 
 // Analyses mesh and material for options' incident directions, wavelengths
