@@ -499,23 +499,28 @@ bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
         material.Describe(), a.mode, options.incident.size(),
         options.incident.size() == 1 ? "" : "s", options.samples);
     std::unique_ptr<ms::cli::ProgressBar> bar;
+    // The run's choices and warnings as they are made, above the bar.
+    options.note = [&bar](const std::string& line) {
+        if (bar) {
+            bar->Message("bsdfgen: " + line);
+        } else {
+            std::cerr << "bsdfgen: " << line << "\n";
+        }
+    };
     if (!a.quiet) {
         bar = std::make_unique<ms::cli::ProgressBar>("bsdfgen", 1.0);
         options.progress = [&bar](const bs::Progress& p) {
             const double done =
                 (double(p.slice) + double(p.samples) / double(p.samples_max)) / double(p.slices);
-            bar->Update(std::min(done, 1.0),
-                        fmt::format("slice {}/{}, {:.2e} samples, rel. err {:.1e}", p.slice + 1,
-                                    p.slices, double(p.samples), p.relative_error));
+            bar->Update(
+                std::min(done, 1.0),
+                p.wave ? fmt::format("slice {}/{}, wave optics", p.slice + 1, p.slices)
+                       : fmt::format("slice {}/{}, {:.2e} samples, rel. err {:.1e}", p.slice + 1,
+                                     p.slices, double(p.samples), p.relative_error));
         };
     }
     bs::BsdfTable table = bs::Simulate(mesh, material, options);
     if (bar) bar->Finish();
-    for (std::stringstream ss(table.metadata.notes);;) {
-        std::string line;
-        if (!std::getline(ss, line)) break;
-        std::cerr << "bsdfgen: " << line << "\n";
-    }
     if (!a.output.empty()) {
         bs::WriteBsdfFile(a.output, table);
         std::cerr << fmt::format("bsdfgen: wrote {} ({} slices, {:.1f} s)\n", a.output,

@@ -180,6 +180,29 @@ int PassGrid(std::uint64_t samples) {
     return std::clamp(side / MS_TILE * MS_TILE, MS_TILE, kMaxGrid);
 }
 
+// The notes of a run: kept for the metadata, and passed on to
+// SimulationOptions::note as they come.
+class Notes {
+  public:
+    explicit Notes(const std::function<void(const std::string&)>& sink) : sink_(sink) {}
+    void push_back(std::string line) {
+        if (sink_) sink_(line);
+        lines_.push_back(std::move(line));
+    }
+    std::string Joined() const {
+        std::string out;
+        for (std::size_t k = 0; k < lines_.size(); ++k) {
+            out += lines_[k];
+            if (k + 1 < lines_.size()) out += '\n';
+        }
+        return out;
+    }
+
+  private:
+    const std::function<void(const std::string&)>& sink_;
+    std::vector<std::string> lines_;
+};
+
 // Modes WS and WM: the first bounce of every slice by the Kirchhoff
 // integrals (wave.h); WM keeps the paths' indirect term (C5 Eq 19), WS has
 // none. The energy terms take the wave result's reflected and transmitted
@@ -187,7 +210,7 @@ int PassGrid(std::uint64_t samples) {
 // orders, masked light) counts as not traced.
 void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
                    const SimulationOptions& options, BackendKind backend, BsdfTable& table,
-                   std::vector<std::string>& notes) {
+                   Notes& notes) {
     std::unique_ptr<detail::WaveKernel> kernel;
     if (backend == BackendKind::kOpenCl)
         kernel = detail::MakeOpenClWaveKernel(options.opencl_device);
@@ -217,8 +240,17 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
     double worst_gain = 0.0, worst_noise = 0.0, worst_lost = 0.0;
     for (std::size_t i = 0; i < table.incident.size(); ++i) {
         const std::uint64_t key = MsMix64(options.seed ^ MsMix64(0x7A5E0F11ull + i));
-        const detail::WaveSlice w =
-            solver.Compute(plan, table.incident[i], table.wavelengths_nm, table.grid, key);
+        const detail::WaveSlice w = solver.Compute(plan, table.incident[i], table.wavelengths_nm,
+                                                   table.grid, key, [&](double fraction) {
+                                                       if (!options.progress) return;
+                                                       Progress p;
+                                                       p.slice = i;
+                                                       p.slices = table.incident.size();
+                                                       p.samples = std::uint64_t(fraction * 1e6);
+                                                       p.samples_max = 1000000;
+                                                       p.wave = true;
+                                                       options.progress(p);
+                                                   });
         for (std::size_t l = 0; l < n_lambda; ++l) {
             worst_noise = std::max(worst_noise, w.noise[l]);
             Slice& slice = table.At(i, l);
@@ -467,9 +499,15 @@ BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
     const ModelAnalysis analysis = detail::AnalyzeChecked(mesh, material, options, true);
     SimulationOptions resolved = options;
     resolved.mode = analysis.recommended;
-    BsdfTable t = detail::SimulateChecked(mesh, material, resolved);
     std::string head = fmt::format("mode: auto chose {}", ModeName(analysis.recommended));
     for (const std::string& r : analysis.reasons) head += "\nmode: " + r;
+    if (options.note) {
+        for (std::size_t b = 0, e; b <= head.size(); b = e + 1) {
+            e = std::min(head.find('\n', b), head.size());
+            options.note(head.substr(b, e - b));
+        }
+    }
+    BsdfTable t = detail::SimulateChecked(mesh, material, resolved);
     t.metadata.notes = head + (t.metadata.notes.empty() ? "" : "\n") + t.metadata.notes;
     return t;
 }
@@ -492,7 +530,7 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
     BsdfTable table;
     table.grid = options.grid;
     table.incident = options.incident;
-    std::vector<std::string> notes;
+    Notes notes(options.note);
     const bool achromatic_material = material.wavelength_independent();
     if (!options.wavelengths_nm.empty()) {
         table.wavelengths_nm = options.wavelengths_nm;
@@ -554,6 +592,14 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
         notes.push_back(fmt::format(
             "samples: {} per slice requested, {} passes of {}x{} stratified samples = {}",
             options.samples, max_passes, grid, grid, max_passes * per_pass));
+    }
+
+    // Where wave optics is known to fail here: said before the work.
+    if (wave_mode) {
+        for (const std::string& w :
+             detail::AnalyzeChecked(mesh, material, options, false).warnings) {
+            notes.push_back("warning: " + w);
+        }
     }
 
     BsdfMetadata& meta = table.metadata;
@@ -728,10 +774,6 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
 
     if (wave_mode) {
         AddWaveOptics(scene, material, options, choice.kind, table, notes);
-        for (const std::string& w :
-             detail::AnalyzeChecked(mesh, material, options, false).warnings) {
-            notes.push_back("warning: " + w);
-        }
     }
 
     // Warnings the user should see: where the method's assumptions fail.
@@ -759,10 +801,7 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
             "result describes this finite patch, not a surface tiled with it",
             worst_side));
     }
-    for (std::size_t k = 0; k < notes.size(); ++k) {
-        meta.notes += notes[k];
-        if (k + 1 < notes.size()) meta.notes += '\n';
-    }
+    meta.notes = notes.Joined();
     return table;
 }
 

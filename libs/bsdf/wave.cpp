@@ -833,7 +833,8 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
 
 WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& incident,
                               const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
-                              std::uint64_t key) const {
+                              std::uint64_t key,
+                              const std::function<void(double)>& progress) const {
     const Impl& s = *impl_;
     const auto start = Clock::now();
     const Direction wd = incident.ToDirection();
@@ -1022,10 +1023,11 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         std::vector<std::vector<double>> masked_bins(n_lambda,
                                                      std::vector<double>(grid.bin_count(), 0.0));
 
-        // Bins in chunks that keep the rows' facet lists within ~64 M entries.
-        const std::size_t chunk =
-            std::clamp<std::size_t>(std::size_t(32e6 / double(std::max<std::size_t>(1, n_facets))),
-                                    16, active.bins.size() + 1);
+        // Bins in chunks that keep the rows' facet lists within ~64 M entries,
+        // and at least 16 chunks a slice (its progress).
+        const std::size_t chunk = std::max<std::size_t>(
+            1, std::min(std::size_t(32e6 / double(std::max<std::size_t>(1, n_facets))),
+                        (active.bins.size() + 15) / 16));
         std::vector<std::vector<std::uint32_t>> seen, masked;
         std::vector<MsCx> sums;
         for (std::size_t first = 0; first < active.bins.size(); first += chunk) {
@@ -1101,6 +1103,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                 }
                 if (near) add(seen[r - first], MS_WAVE_MEAN, 2);
             }
+            if (progress) progress(double(first) / double(active.bins.size()));
             if (work.rows.empty()) continue;
             if (s.kernel) {
                 s.kernel->Evaluate(work, sums);

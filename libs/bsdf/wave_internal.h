@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -102,10 +103,13 @@ class WaveSolver {
     // the path tracer counts them).
     WavePlan Plan(const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
                   std::uint64_t samples) const;
-    // key: the slice's random stream (Monte Carlo).
+    // key: the slice's random stream (Monte Carlo). progress (may be empty):
+    // called from the calling thread with the fraction of the slice's bins
+    // done (the facet integral, at least 16 times a slice).
     WaveSlice Compute(const WavePlan& plan, const IncidentDirection& incident,
                       const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
-                      std::uint64_t key) const;
+                      std::uint64_t key,
+                      const std::function<void(double)>& progress = nullptr) const;
 
     // ∫ w² dA' over the plane the light falls on (µm²): the window's power.
     double WindowPower() const;

@@ -96,7 +96,19 @@ void ProgressBar::Finish(const std::string& detail) {
     finished_ = true;
 }
 
+void ProgressBar::Message(const std::string& line) {
+    if (terminal_ && drawn_ && !finished_) {
+        std::cerr << "\r\033[K" << line << "\n";
+        Draw(false, detail_);
+    } else {
+        std::cerr << line << "\n";
+        std::cerr.flush();
+    }
+}
+
 void ProgressBar::Draw(bool final, const std::string& detail) {
+    detail_ = detail;
+    drawn_ = true;
     const double fraction = std::fmin(1.0, std::fmax(0.0, done_ / total_));
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();

@@ -43,6 +43,9 @@ struct Progress {
     std::uint64_t samples_max = 0;  // planned for this slice (the cap)
     double relative_error = 0.0;    // worst of DSSF and peak so far
     double seconds = 0.0;           // in this slice
+    // The wave-optics first bounce (WS, WM; after WM's path tracing):
+    // samples / samples_max is then the fraction of the slice's bins done.
+    bool wave = false;
 };
 
 struct SimulationOptions {
@@ -79,6 +82,10 @@ struct SimulationOptions {
     int threads = 0;            // Embree: 0 = all hardware threads
     // Called after every pass (from the calling thread).
     std::function<void(const Progress&)> progress;
+    // Called with each line of the result's notes as it is decided (the
+    // choices before the work they govern, warnings as they are found), from
+    // the calling thread; the lines also end up in metadata.notes.
+    std::function<void(const std::string&)> note;
     std::string command_line;  // recorded in the metadata
 };
 

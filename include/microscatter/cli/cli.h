@@ -44,6 +44,8 @@ class ProgressBar {
     ~ProgressBar();
     void Update(double done, const std::string& detail = {});
     void Finish(const std::string& detail = {});
+    // A line of log above the bar (which is redrawn below it on a terminal).
+    void Message(const std::string& line);
 
   private:
     void Draw(bool final, const std::string& detail);
@@ -54,6 +56,8 @@ class ProgressBar {
     bool force_;
     bool finished_ = false;
     int last_decile_ = -1;
+    std::string detail_;  // the last drawn detail
+    bool drawn_ = false;
     std::chrono::steady_clock::time_point start_, last_draw_;
 };
 
