@@ -867,6 +867,22 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         return n_o * n_o / (b.lambda_um * b.lambda_um * w2 * cos_theta_i * std::abs(cos_o));
     };
 
+    // Whether the coherent field χ·W̃(q_t) reaches a bin: σ|q_t| ≤ 4.3 somewhere
+    // in it at some wavelength (|W̃|² is below 1e-8 of its peak beyond);
+    // q_t/c2 = ωo_t − p with c1 = −k0·n1, c2 = −k0·n_o. Always without a window.
+    const double reach = s.Sigma() > 0.0 ? 4.3 / s.Sigma() : 0.0;
+    auto near_specular = [&](const BinBox& box, bool reflection) {
+        if (s.Sigma() <= 0.0) return true;
+        for (const Band& bd : bands) {
+            const double c1 = -bd.k0 * bd.n1, c2 = -bd.k0 * (reflection ? bd.n1 : bd.n2);
+            const double px = -c1 / c2 * wi.x, py = -c1 / c2 * wi.y;
+            const double ddx = std::max({box.x0 - px, 0.0, px - (box.x0 + box.dx)});
+            const double ddy = std::max({box.y0 - py, 0.0, py - (box.y0 + box.dy)});
+            if (std::abs(c2) * std::hypot(ddx, ddy) <= reach) return true;
+        }
+        return false;
+    };
+
     if (plan.integrator == WaveIntegrator::kFacet) {
         // Lit facets: facing the light, centroid visible from it, inside the window.
         std::vector<Impl::Facet> facets;
@@ -1091,17 +1107,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                 };
                 add(seen[r - first], MS_WAVE_FULL, 0);
                 add(masked[r - first], MS_WAVE_FULL, 1);
-                // The coherent field χ·W̃(q_t) matters where σ|q_t| ≤ 4.3
-                // (|W̃|² below 1e-8 of its peak beyond); q_t/c2 = ωo_t − p.
-                bool near = s.Sigma() <= 0.0;
-                for (std::size_t l = 0; l < n_lambda && !near; ++l) {
-                    const double c1 = work.k[3 * l], c2 = work.k[3 * l + (reflection ? 1 : 2)];
-                    const double px = -c1 / c2 * wi.x, py = -c1 / c2 * wi.y;
-                    const double ddx = std::max({box.x0 - px, 0.0, px - (box.x0 + box.dx)});
-                    const double ddy = std::max({box.y0 - py, 0.0, py - (box.y0 + box.dy)});
-                    near = std::abs(c2) * std::hypot(ddx, ddy) <= params.reach;
-                }
-                if (near) add(seen[r - first], MS_WAVE_MEAN, 2);
+                if (near_specular(box, reflection)) add(seen[r - first], MS_WAVE_MEAN, 2);
             }
             if (progress) progress(double(first) / double(active.bins.size()));
             if (work.rows.empty()) continue;
@@ -1224,6 +1230,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                         const std::size_t b = active.bins[r];
                         const BinBox box = BoxOf(grid, b);
                         const bool reflection = (box.zsign > 0.0) == upper_refl;
+                        const bool near = near_specular(box, reflection);
                         for (int sy = 0; sy < n_sub; ++sy) {
                             for (int sx = 0; sx < n_sub; ++sx) {
                                 const std::size_t d = std::size_t(sy * n_sub + sx);
@@ -1259,7 +1266,9 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                             const bool seen =
                                 s.Unoccluded(local + m * (reflection ? eps : -eps), wo, my_rays);
                             const double jacobian = mass * cos_theta_i / cos_i;
-                            const double w = s.Window(x, y);
+                            // The mean field only where the coherent part reaches.
+                            const bool mean_field = seen && near;
+                            const double w = mean_field ? s.Window(x, y) : 0.0;
                             for (std::size_t l = 0; l < n_lambda; ++l) {
                                 const Band& bd = bands[l];
                                 const double n_o = reflection ? bd.n1 : bd.n2;
@@ -1269,15 +1278,18 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                                                   reflection, LookUp(bd.table, cos_i), cos_i, 1.0),
                                               mo);
                                 const cd phasor = jacobian * std::polar(1.0, Dot(q, hit.position));
+                                const cd mean_phasor =
+                                    mean_field ? w * jacobian / power *
+                                                     std::polar(1.0, q.z * hit.position.z)
+                                               : cd(0.0, 0.0);
                                 const cd amps[2] = {amp.s, amp.p};
                                 for (int pol = 0; pol < 2; ++pol) {
                                     const cd v = amps[pol] * phasor;
                                     const std::size_t at = slot(seen ? 0 : 1, d, l, pol);
                                     sum[at] += v;
                                     sum2[at] += std::norm(v);
-                                    if (seen) {
-                                        const cd c = w * jacobian * amps[pol] *
-                                                     std::polar(1.0, q.z * hit.position.z) / power;
+                                    if (mean_field) {
+                                        const cd c = amps[pol] * mean_phasor;
                                         const std::size_t ac = slot(2, d, l, pol);
                                         sum[ac] += c;
                                         sum2[ac] += std::norm(c);

@@ -434,6 +434,10 @@ TEST(Wave, MonteCarloAgreesWithTheFacetIntegralWithinItsStandardError) {
     EXPECT_LT(rms, 2.0);
     const double omega = exact.grid.projected_solid_angle();
     EXPECT_LT(std::abs(diff) * omega, 5.0 * std::sqrt(se2) * omega + 0.02);
+    // Its coherent part (the mean field from the same samples): all of a
+    // flat mirror's light, as the facet integral's, within the same bound.
+    EXPECT_NEAR(b.wave.coherent_reflected, a.wave.coherent_reflected,
+                5.0 * std::sqrt(se2) * omega + 0.02);
     EXPECT_GT(b.samples, 0u);
     // Ten samples a bin: the noise swamps the slice, and the tool says so
     // (at 3000 its floor, removed in expectation, is still about the flux:
