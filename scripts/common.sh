@@ -10,9 +10,11 @@ log() { printf '%s: %s\n' "$(basename "$0")" "$*" >&2; }
 die() { log "error: $*"; exit 1; }
 
 # Installs every package of scripts/packages.txt that is not installed yet.
+# ensure_packages [LIST]: the Debian packages of LIST (default
+# scripts/packages.txt), installed when missing.
 ensure_packages() {
-    local wanted missing=()
-    wanted=$(grep -v '^\s*#' "${MICROSCATTER_ROOT}/scripts/packages.txt" | grep -v '^\s*$')
+    local wanted missing=() list="${1:-${MICROSCATTER_ROOT}/scripts/packages.txt}"
+    wanted=$(grep -v '^\s*#' "$list" | grep -v '^\s*$')
     for pkg in $wanted; do
         if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed'; then
             missing+=("$pkg")

@@ -5,6 +5,7 @@ FDTD (Debian's python3-meep), against bsdfgen's WS (the Kirchhoff integral
 by the facet integral) and against Kirchhoff's closed form
 J_m²(kA(cosθi + cosθm)).
 
+  scripts/meep_benchmark.sh [--resolution 80] [--quick]    (installs Meep, builds, runs:)
   tests/bench/meep_grating.py --bsdfgen build/release/bin/bsdfgen \
       [--out docs/benchmarks/meep_grating.dat] [--resolution 80] [--quick]
 
