@@ -343,6 +343,18 @@ Program BuildProgram(cl_context context, cl_device_id device, const std::string&
     return program;
 }
 
+// A read-only buffer holding `bytes` bytes of `data` (at least 16 bytes:
+// OpenCL has no empty buffers; none copied when data is null).
+Buffer ReadOnlyBuffer(cl_context context, const void* data, std::size_t bytes, const char* call) {
+    cl_int status = CL_SUCCESS;
+    const bool copy = data != nullptr && bytes > 0;
+    Buffer buffer(clCreateBuffer(context, CL_MEM_READ_ONLY | (copy ? CL_MEM_COPY_HOST_PTR : 0),
+                                 std::max<std::size_t>(bytes, 16),
+                                 copy ? const_cast<void*>(data) : nullptr, &status));
+    Check(status, call);
+    return buffer;
+}
+
 // The largest power of two work-group size up to `wanted` that `kernel` allows on `device`.
 std::size_t LocalSize(cl_kernel kernel, cl_device_id device, std::size_t wanted) {
     std::size_t allowed = 0;
@@ -656,16 +668,8 @@ class OpenClBackend final : public TraceBackend {
         local_size_ = LocalSize(kernel_.get(), device_, kLocalSize);
     }
 
-    // A read-only buffer holding `bytes` bytes of `data` (at least one
-    // element: OpenCL has no empty buffers).
     Buffer MakeBuffer(const void* data, std::size_t bytes) {
-        cl_int status = CL_SUCCESS;
-        const bool copy = data != nullptr && bytes > 0;
-        Buffer buffer(clCreateBuffer(
-            context_.get(), CL_MEM_READ_ONLY | (copy ? CL_MEM_COPY_HOST_PTR : 0),
-            std::max<std::size_t>(bytes, 16), copy ? const_cast<void*>(data) : nullptr, &status));
-        Check(status, "clCreateBuffer");
-        return buffer;
+        return ReadOnlyBuffer(context_.get(), data, bytes, "clCreateBuffer");
     }
 
     Buffer MakeOutputBuffer(std::size_t bytes) {
@@ -806,13 +810,7 @@ class OpenClWaveKernel final : public WaveKernel {
 
   private:
     Buffer Upload(const void* data, std::size_t bytes) {
-        cl_int status = CL_SUCCESS;
-        const bool copy = data != nullptr && bytes > 0;
-        Buffer buffer(clCreateBuffer(
-            context_.get(), CL_MEM_READ_ONLY | (copy ? CL_MEM_COPY_HOST_PTR : 0),
-            std::max<std::size_t>(bytes, 16), copy ? const_cast<void*>(data) : nullptr, &status));
-        Check(status, "clCreateBuffer(wave input)");
-        return buffer;
+        return ReadOnlyBuffer(context_.get(), data, bytes, "clCreateBuffer(wave input)");
     }
 
     cl_device_id device_ = nullptr;

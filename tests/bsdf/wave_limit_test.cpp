@@ -59,6 +59,7 @@
 #include "microscatter/bsdf/simulate.h"
 #include "microscatter/bsdf/wave.h"
 #include "microscatter/microgeom/mesh.h"
+#include "test_meshes.h"
 
 namespace bs = microscatter::bsdf;
 namespace mg = microscatter::microgeom;
@@ -75,25 +76,12 @@ constexpr int kGrid = 5;
 // crease exactly; facets of L/24 keep the triangles' deviation from the
 // paraboloid at 2 nm (0.1 rad of phase at λ = 250 nm).
 mg::Mesh DomeTile() {
-    mg::Mesh mesh;
-    const int n = kCells;
-    for (int j = 0; j <= n; ++j) {
-        for (int i = 0; i <= n; ++i) {
-            const double x = kTileUm * i / n, y = kTileUm * j / n;
+    mg::Mesh mesh = microscatter::test::Heightfield(
+        [](double x, double y) {
             const double dx = x - 0.5 * kTileUm, dy = y - 0.5 * kTileUm;
-            const double z = -(kSlopeX * dx * dx + kSlopeY * dy * dy) / kTileUm;
-            mesh.positions.push_back(mg::Vec3f{float(x), float(y), float(z)});
-        }
-    }
-    auto at = [&](int i, int j) { return unsigned(j * (n + 1) + i); };
-    for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n; ++i) {
-            mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-            mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-        }
-    }
-    mesh.tiling.tile = mg::Box2{0.0, 0.0, kTileUm, kTileUm};
-    mesh.tiling.periodic = true;
+            return -(kSlopeX * dx * dx + kSlopeY * dy * dy) / kTileUm;
+        },
+        kTileUm, kTileUm, kCells, kCells, true);
     mesh.source = "test dome tile";
     return mesh;
 }
