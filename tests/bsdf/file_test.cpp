@@ -86,6 +86,7 @@ BsdfTable MakeTable(int width = 6, int height = 5) {
 
 void ExpectBitEqual(const std::vector<float>& a, const std::vector<float>& b, const char* what) {
     ASSERT_EQ(a.size(), b.size()) << what;
+    if (a.empty()) return;  // memcmp takes no null pointers, even for 0 bytes
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << what;
 }
 
