@@ -355,6 +355,31 @@ Buffer ReadOnlyBuffer(cl_context context, const void* data, std::size_t bytes, c
     return buffer;
 }
 
+// A device chosen as SelectDevice does, with its context and in-order queue.
+struct OpenDevice {
+    cl_device_id device = nullptr;
+    std::string description;  // "name (platform), N compute units"
+    Context context;
+    Queue queue;
+};
+
+OpenDevice Open(const std::string& spec) {
+    const std::vector<DeviceEntry> devices = EnumerateDevices();
+    const DeviceEntry& entry = SelectDevice(devices, spec);
+    OpenDevice d;
+    d.device = entry.device;
+    d.description = fmt::format("{} ({}), {} compute units", entry.device_name, entry.platform_name,
+                                entry.compute_units);
+    cl_int status = CL_SUCCESS;
+    const cl_context_properties properties[] = {
+        CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(entry.platform), 0};
+    d.context = Context(clCreateContext(properties, 1, &d.device, nullptr, nullptr, &status));
+    Check(status, "clCreateContext");
+    d.queue = Queue(clCreateCommandQueue(d.context.get(), d.device, 0, &status));
+    Check(status, "clCreateCommandQueue");
+    return d;
+}
+
 // The largest power of two work-group size up to `wanted` that `kernel` allows on `device`.
 std::size_t LocalSize(cl_kernel kernel, cl_device_id device, std::size_t wanted) {
     std::size_t allowed = 0;
@@ -567,19 +592,7 @@ class OpenClBackend final : public TraceBackend {
                 "triangles",
                 scene.face_normals.size(), per_triangle, mesh.triangles.size()));
         }
-        const std::vector<DeviceEntry> devices = EnumerateDevices();
-        const DeviceEntry& entry = SelectDevice(devices, device_spec);
-        device_ = entry.device;
-        description_ = fmt::format("{} ({}), {} compute units", entry.device_name,
-                                   entry.platform_name, entry.compute_units);
-
-        cl_int status = CL_SUCCESS;
-        const cl_context_properties properties[] = {
-            CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(entry.platform), 0};
-        context_ = Context(clCreateContext(properties, 1, &device_, nullptr, nullptr, &status));
-        Check(status, "clCreateContext");
-        queue_ = Queue(clCreateCommandQueue(context_.get(), device_, 0, &status));
-        Check(status, "clCreateCommandQueue");
+        cl_ = Open(device_spec);
         BuildKernel();
 
         const FlatBvh bvh = BuildFlatBvh(mesh);
@@ -591,7 +604,7 @@ class OpenClBackend final : public TraceBackend {
     }
 
     std::string name() const override { return "opencl"; }
-    std::string device() const override { return description_; }
+    std::string device() const override { return cl_.description; }
 
     std::uint64_t TracePass(const MsSliceParams& params, const std::vector<float>& fresnel,
                             MsPathOutcome* outcomes, float* weights) override {
@@ -636,45 +649,45 @@ class OpenClBackend final : public TraceBackend {
         Check(clSetKernelArg(k, 8, sizeof(cl_mem), &out_weights), "clSetKernelArg(weights)");
         Check(clSetKernelArg(k, 9, sizeof(cl_mem), &out_rays), "clSetKernelArg(rays)");
         const std::size_t global = (count + local_size_ - 1) / local_size_ * local_size_;
-        Check(clEnqueueNDRangeKernel(queue_.get(), k, 1, nullptr, &global, &local_size_, 0, nullptr,
-                                     nullptr),
+        Check(clEnqueueNDRangeKernel(cl_.queue.get(), k, 1, nullptr, &global, &local_size_, 0,
+                                     nullptr, nullptr),
               "clEnqueueNDRangeKernel(trace_pass)");
-        Check(clEnqueueReadBuffer(queue_.get(), out, CL_FALSE, 0, count * sizeof(MsPathOutcome),
+        Check(clEnqueueReadBuffer(cl_.queue.get(), out, CL_FALSE, 0, count * sizeof(MsPathOutcome),
                                   outcomes, 0, nullptr, nullptr),
               "clEnqueueReadBuffer(outcomes)");
         if (n_weights > 0) {
-            Check(clEnqueueReadBuffer(queue_.get(), out_weights, CL_FALSE, 0,
+            Check(clEnqueueReadBuffer(cl_.queue.get(), out_weights, CL_FALSE, 0,
                                       count * n_weights * sizeof(float), weights, 0, nullptr,
                                       nullptr),
                   "clEnqueueReadBuffer(weights)");
         }
         rays_host_.resize(count);
-        Check(clEnqueueReadBuffer(queue_.get(), out_rays, CL_FALSE, 0, count * sizeof(cl_uint),
+        Check(clEnqueueReadBuffer(cl_.queue.get(), out_rays, CL_FALSE, 0, count * sizeof(cl_uint),
                                   rays_host_.data(), 0, nullptr, nullptr),
               "clEnqueueReadBuffer(rays)");
-        Check(clFinish(queue_.get()), "clFinish(trace_pass)");
+        Check(clFinish(cl_.queue.get()), "clFinish(trace_pass)");
         return std::accumulate(rays_host_.begin(), rays_host_.end(), std::uint64_t{0});
     }
 
   private:
     void BuildKernel() {
-        program_ = BuildProgram(context_.get(), device_, TraceKernelSource(), "trace.cl",
-                                description_, kBuildOptions);
+        program_ = BuildProgram(cl_.context.get(), cl_.device, TraceKernelSource(), "trace.cl",
+                                cl_.description, kBuildOptions);
         cl_int status = CL_SUCCESS;
         kernel_ = Kernel(clCreateKernel(program_.get(), "trace_pass", &status));
         Check(status, "clCreateKernel(trace_pass)");
         // The fixed local size, unless the device allows fewer work-items
         // for this kernel (then the largest power of two it allows).
-        local_size_ = LocalSize(kernel_.get(), device_, kLocalSize);
+        local_size_ = LocalSize(kernel_.get(), cl_.device, kLocalSize);
     }
 
     Buffer MakeBuffer(const void* data, std::size_t bytes) {
-        return ReadOnlyBuffer(context_.get(), data, bytes, "clCreateBuffer");
+        return ReadOnlyBuffer(cl_.context.get(), data, bytes, "clCreateBuffer");
     }
 
     Buffer MakeOutputBuffer(std::size_t bytes) {
         cl_int status = CL_SUCCESS;
-        Buffer buffer(clCreateBuffer(context_.get(), CL_MEM_WRITE_ONLY,
+        Buffer buffer(clCreateBuffer(cl_.context.get(), CL_MEM_WRITE_ONLY,
                                      std::max<std::size_t>(bytes, 16), nullptr, &status));
         Check(status, "clCreateBuffer(output)");
         return buffer;
@@ -699,7 +712,7 @@ class OpenClBackend final : public TraceBackend {
             fresnel_capacity_ = fresnel.size();
         }
         if (!fresnel.empty()) {
-            Check(clEnqueueWriteBuffer(queue_.get(), fresnel_.get(), CL_TRUE, 0,
+            Check(clEnqueueWriteBuffer(cl_.queue.get(), fresnel_.get(), CL_TRUE, 0,
                                        fresnel.size() * sizeof(float), fresnel.data(), 0, nullptr,
                                        nullptr),
                   "clEnqueueWriteBuffer(fresnel)");
@@ -707,10 +720,7 @@ class OpenClBackend final : public TraceBackend {
         fresnel_host_ = fresnel;
     }
 
-    cl_device_id device_ = nullptr;
-    std::string description_;
-    Context context_;
-    Queue queue_;
+    OpenDevice cl_;
     Program program_;
     Kernel kernel_;
     std::size_t local_size_ = kLocalSize;
@@ -726,46 +736,48 @@ class OpenClBackend final : public TraceBackend {
 class OpenClWaveKernel final : public WaveKernel {
   public:
     explicit OpenClWaveKernel(const std::string& device_spec) {
-        const std::vector<DeviceEntry> devices = EnumerateDevices();
-        const DeviceEntry& entry = SelectDevice(devices, device_spec);
-        device_ = entry.device;
-        description_ = fmt::format("{} ({}), {} compute units", entry.device_name,
-                                   entry.platform_name, entry.compute_units);
+        cl_ = Open(device_spec);
         cl_device_fp_config fp64 = 0;
-        Check(clGetDeviceInfo(device_, CL_DEVICE_DOUBLE_FP_CONFIG, sizeof(fp64), &fp64, nullptr),
+        Check(clGetDeviceInfo(cl_.device, CL_DEVICE_DOUBLE_FP_CONFIG, sizeof(fp64), &fp64, nullptr),
               "clGetDeviceInfo(CL_DEVICE_DOUBLE_FP_CONFIG)");
         if (fp64 == 0) {
             throw RuntimeFailure(fmt::format(
                 "OpenCL: {} has no double precision (cl_khr_fp64), which the wave-optics facet "
                 "integral needs (phases of 10^3-10^4 rad); use --backend embree or another "
                 "--device",
-                description_));
+                cl_.description));
         }
         cl_int status = CL_SUCCESS;
-        const cl_context_properties properties[] = {
-            CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(entry.platform), 0};
-        context_ = Context(clCreateContext(properties, 1, &device_, nullptr, nullptr, &status));
-        Check(status, "clCreateContext");
-        queue_ = Queue(clCreateCommandQueue(context_.get(), device_, 0, &status));
-        Check(status, "clCreateCommandQueue");
-        program_ = BuildProgram(context_.get(), device_, WaveKernelSource(), "wave.cl",
-                                description_, kBuildOptions);
+        program_ = BuildProgram(cl_.context.get(), cl_.device, WaveKernelSource(), "wave.cl",
+                                cl_.description, kBuildOptions);
         kernel_ = Kernel(clCreateKernel(program_.get(), "wave_rows", &status));
         Check(status, "clCreateKernel(wave_rows)");
-        local_size_ = LocalSize(kernel_.get(), device_, kLocalSize);
+        local_size_ = LocalSize(kernel_.get(), cl_.device, kLocalSize);
     }
 
-    std::string device() const override { return description_; }
+    std::string device() const override { return cl_.description; }
+
+    void Load(const WaveFacets& lit) override {
+        const MsWaveParams& p = lit.params;
+        if (p.n_sub <= 0 || p.n_lambda <= 0 ||
+            lit.facets.size() != static_cast<std::size_t>(p.n_facets) ||
+            lit.amplitudes.size() != lit.facets.size() * 2 * static_cast<std::size_t>(p.n_lambda) ||
+            lit.k.size() != 3 * static_cast<std::size_t>(p.n_lambda)) {
+            throw std::logic_error("OpenCL wave kernel: inconsistent WaveFacets");
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        params_ = p;
+        facets_ = Upload(lit.facets.data(), lit.facets.size() * sizeof(MsWaveFacet));
+        amplitudes_ =
+            Upload(lit.amplitudes.data(), lit.amplitudes.size() * sizeof(MsWaveAmplitude));
+        k_ = Upload(lit.k.data(), lit.k.size() * sizeof(double));
+        loaded_ = true;
+    }
 
     void Evaluate(const WaveRows& work, std::vector<MsCx>& out) override {
-        const MsWaveParams& p = work.params;
-        if (p.n_sub <= 0 || p.n_lambda <= 0 ||
-            work.facets.size() != static_cast<std::size_t>(p.n_facets) ||
-            work.amplitudes.size() !=
-                work.facets.size() * 2 * static_cast<std::size_t>(p.n_lambda) ||
-            work.k.size() != 3 * static_cast<std::size_t>(p.n_lambda)) {
-            throw std::logic_error("OpenCL wave kernel: inconsistent WaveRows");
-        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!loaded_) throw std::logic_error("OpenCL wave kernel: Evaluate before Load");
+        const MsWaveParams& p = params_;
         const std::size_t items = work.rows.size() * static_cast<std::size_t>(p.n_sub) *
                                   static_cast<std::size_t>(p.n_sub) *
                                   static_cast<std::size_t>(p.n_lambda);
@@ -776,21 +788,16 @@ class OpenClWaveKernel final : public WaveKernel {
                 "OpenCL wave kernel: {} work-items in one batch, more than 32-bit ids allow",
                 items));
         }
-        std::lock_guard<std::mutex> lock(mutex_);
-        Buffer facets = Upload(work.facets.data(), work.facets.size() * sizeof(MsWaveFacet));
-        Buffer amplitudes =
-            Upload(work.amplitudes.data(), work.amplitudes.size() * sizeof(MsWaveAmplitude));
-        Buffer kf = Upload(work.k.data(), work.k.size() * sizeof(double));
         Buffer list = Upload(work.list.data(), work.list.size() * sizeof(std::uint32_t));
         Buffer rows = Upload(work.rows.data(), work.rows.size() * sizeof(MsWaveRow));
         cl_int status = CL_SUCCESS;
-        Buffer result(clCreateBuffer(context_.get(), CL_MEM_WRITE_ONLY, 2 * items * sizeof(MsCx),
+        Buffer result(clCreateBuffer(cl_.context.get(), CL_MEM_WRITE_ONLY, 2 * items * sizeof(MsCx),
                                      nullptr, &status));
         Check(status, "clCreateBuffer(wave output)");
         const cl_uint n_items = static_cast<cl_uint>(items);
         cl_kernel k = kernel_.get();
-        cl_mem args[6] = {facets.get(), amplitudes.get(), kf.get(),
-                          list.get(),   rows.get(),       result.get()};
+        cl_mem args[6] = {facets_.get(), amplitudes_.get(), k_.get(),
+                          list.get(),    rows.get(),        result.get()};
         Check(clSetKernelArg(k, 0, sizeof(MsWaveParams), &p), "clSetKernelArg(params)");
         Check(clSetKernelArg(k, 1, sizeof(cl_mem), &args[0]), "clSetKernelArg(facets)");
         Check(clSetKernelArg(k, 2, sizeof(cl_mem), &args[1]), "clSetKernelArg(amplitudes)");
@@ -800,26 +807,27 @@ class OpenClWaveKernel final : public WaveKernel {
         Check(clSetKernelArg(k, 6, sizeof(cl_uint), &n_items), "clSetKernelArg(n_items)");
         Check(clSetKernelArg(k, 7, sizeof(cl_mem), &args[5]), "clSetKernelArg(out)");
         const std::size_t global = (items + local_size_ - 1) / local_size_ * local_size_;
-        Check(clEnqueueNDRangeKernel(queue_.get(), k, 1, nullptr, &global, &local_size_, 0, nullptr,
-                                     nullptr),
+        Check(clEnqueueNDRangeKernel(cl_.queue.get(), k, 1, nullptr, &global, &local_size_, 0,
+                                     nullptr, nullptr),
               "clEnqueueNDRangeKernel(wave_rows)");
-        Check(clEnqueueReadBuffer(queue_.get(), result.get(), CL_TRUE, 0, 2 * items * sizeof(MsCx),
-                                  out.data(), 0, nullptr, nullptr),
+        Check(clEnqueueReadBuffer(cl_.queue.get(), result.get(), CL_TRUE, 0,
+                                  2 * items * sizeof(MsCx), out.data(), 0, nullptr, nullptr),
               "clEnqueueReadBuffer(wave output)");
     }
 
   private:
     Buffer Upload(const void* data, std::size_t bytes) {
-        return ReadOnlyBuffer(context_.get(), data, bytes, "clCreateBuffer(wave input)");
+        return ReadOnlyBuffer(cl_.context.get(), data, bytes, "clCreateBuffer(wave input)");
     }
 
-    cl_device_id device_ = nullptr;
-    std::string description_;
-    Context context_;
-    Queue queue_;
+    OpenDevice cl_;
     Program program_;
     Kernel kernel_;
     std::size_t local_size_ = kLocalSize;
+    // The slice Load gave.
+    MsWaveParams params_{};
+    Buffer facets_, amplitudes_, k_;
+    bool loaded_ = false;
     std::mutex mutex_;
 };
 

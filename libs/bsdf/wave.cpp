@@ -410,6 +410,14 @@ struct WaveSolver::Impl {
         return h;
     }
 
+    // A point of a periodic tile's copy moved into the tile (unchanged when open).
+    V3 InTile(V3 p) const {
+        if (!scene.periodic) return p;
+        p.x -= tile_w * std::floor((p.x - scene.footprint[0]) / tile_w);
+        p.y -= tile_h * std::floor((p.y - scene.footprint[1]) / tile_h);
+        return p;
+    }
+
     // Unit face normal of a triangle (toward the incident medium outside).
     V3 FaceNormal(std::size_t t) const {
         const std::size_t stride = scene.smooth ? 12 : 3;
@@ -581,14 +589,14 @@ struct WaveSolver::Impl {
         return std::clamp(n, 1, 8);
     }
 
-    // The host's evaluator of WaveRows (wave_internal.h): per row, direction
-    // and wavelength each corner's phase once (shared by the facets that
-    // meet there; so the facet integral needs no sincos), then the facets' sum.
-    void EvaluateRows(const WaveRows& work, const std::vector<V3>& vertices,
+    // The host's evaluator of WaveRows over a slice's WaveFacets (wave_internal.h): per row,
+    // direction and wavelength each corner's phase once (shared by the facets that meet there; so
+    // the facet integral needs no sincos), then the facets' sum.
+    void EvaluateRows(const WaveFacets& lit, const WaveRows& work, const std::vector<V3>& vertices,
                       const std::vector<double>& vertex_wi,
                       const std::vector<std::array<std::uint32_t, 3>>& corners,
                       std::vector<MsCx>& out) const {
-        const MsWaveParams& p = work.params;
+        const MsWaveParams& p = lit.params;
         const std::size_t n_sub = std::size_t(p.n_sub), n_dirs = n_sub * n_sub;
         const std::size_t n_lambda = std::size_t(p.n_lambda), n_facets = std::size_t(p.n_facets);
         out.assign(work.rows.size() * n_dirs * n_lambda * 2, MsCxMake(0.0, 0.0));
@@ -622,14 +630,14 @@ struct WaveSolver::Impl {
                                 }
                                 const std::size_t k = sy * n_sub + sx;
                                 for (std::size_t l = 0; l < n_lambda; ++l) {
-                                    const double c1 = work.k[3 * l], c2 = work.k[3 * l + 1 + side];
+                                    const double c1 = lit.k[3 * l], c2 = lit.k[3 * l + 1 + side];
                                     const double qx = c1 * wi.x + c2 * wo.x;
                                     const double qy = c1 * wi.y + c2 * wo.y;
                                     const double qz = c1 * wi.z + c2 * wo.z;
                                     const MsWaveAmplitude* table =
-                                        work.amplitudes.data() + (l * 2 + side) * n_facets;
+                                        lit.amplitudes.data() + (l * 2 + side) * n_facets;
                                     for (std::size_t idx = 0; idx < count; ++idx) {
-                                        const MsWaveFacet& f = work.facets[list[idx]];
+                                        const MsWaveFacet& f = lit.facets[list[idx]];
                                         const Amplitudes a = Amplitude(
                                             table[list[idx]],
                                             f.m[0] * wo.x + f.m[1] * wo.y + f.m[2] * wo.z);
@@ -655,7 +663,7 @@ struct WaveSolver::Impl {
                                         sum_s = 0.0;
                                         sum_p = 0.0;
                                         for (std::size_t idx = 0; idx < count; ++idx) {
-                                            const MsWaveFacet& f = work.facets[list[idx]];
+                                            const MsWaveFacet& f = lit.facets[list[idx]];
                                             const auto& c = corners[list[idx]];
                                             const cd total = FromMs(MsFacetTerm(
                                                 theta[c[0]], theta[c[1]], theta[c[2]], phasor[c[0]],
@@ -883,6 +891,37 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         return false;
     };
 
+    // Φ1_msk of C5 Eq 20: adds to masked_geometric what geometric optics'
+    // first bounce at `point` (normal m toward the light, cos_i = m·ωi,
+    // carrying `weight` of the incident flux) sends into the surface again:
+    // its mirror ray into the light's hemisphere and its refracted ray into
+    // the other (only light the first bounce could send there too counts:
+    // Eq 20 compares the two per outgoing bin). fresnel(l): at wavelength l.
+    std::vector<double> masked_geometric(n_lambda, 0.0);
+    auto add_masked_geometric = [&](V3 point, V3 m, double cos_i, double weight, auto&& fresnel,
+                                    std::uint64_t& ray_count) {
+        const V3 mirror = m * (2.0 * cos_i) - wi;
+        const bool mirror_masked =
+            (mirror.z > 0.0) == upper_refl && !s.Unoccluded(point + m * eps, mirror, ray_count);
+        for (std::size_t l = 0; l < n_lambda; ++l) {
+            const FacetFresnel& fr = fresnel(l);
+            if (mirror_masked) {
+                masked_geometric[l] += weight * 0.5 * (std::norm(fr.r_s) + std::norm(fr.r_p));
+            }
+            if (transmits && fr.cos_t > 0.0) {
+                const double eta = bands[l].n1 / bands[l].n2;
+                const V3 refracted = wi * -eta + m * (eta * cos_i - fr.cos_t);
+                if ((refracted.z > 0.0) != upper_refl &&
+                    !s.Unoccluded(point - m * eps, refracted, ray_count)) {
+                    masked_geometric[l] += weight * 0.5 * (fr.t_s + fr.t_p);
+                }
+            }
+        }
+    };
+    // Per wavelength, per bin: f of the first bounce's masked light (Eq 20's |S_msk|²).
+    std::vector<std::vector<double>> masked_bins(n_lambda,
+                                                 std::vector<double>(grid.bin_count(), 0.0));
+
     if (plan.integrator == WaveIntegrator::kFacet) {
         // Lit facets: facing the light, centroid visible from it, inside the window.
         std::vector<Impl::Facet> facets;
@@ -928,8 +967,8 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         const bool lattice_mode = s.Lattice();
 
         // What every evaluator takes (kernels/phase.h).
-        WaveRows work;
-        MsWaveParams& params = work.params;
+        WaveFacets lit;
+        MsWaveParams& params = lit.params;
         params.wi[0] = wi.x;
         params.wi[1] = wi.y;
         params.wi[2] = wi.z;
@@ -944,10 +983,10 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         params.n_lambda = int(n_lambda);
         params.n_facets = int(n_facets);
         params.lattice = lattice_mode ? 1 : 0;
-        work.facets.resize(n_facets);
+        lit.facets.resize(n_facets);
         for (std::size_t f = 0; f < n_facets; ++f) {
             const Impl::Facet& in = facets[f];
-            MsWaveFacet& o = work.facets[f];
+            MsWaveFacet& o = lit.facets[f];
             const V3 corners[4] = {in.a, in.b, in.c, in.m};
             double* dst[4] = {o.a, o.b, o.c, o.m};
             for (int c = 0; c < 4; ++c) {
@@ -962,64 +1001,40 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
             o.exp2 = in.window.exp2;
             o.pad = 0.0;
         }
-        work.amplitudes.resize(n_lambda * 2 * n_facets);
-        work.k.resize(3 * n_lambda);
-        std::vector<double> masked_geometric(n_lambda, 0.0);
+        lit.amplitudes.resize(n_lambda * 2 * n_facets);
+        lit.k.resize(3 * n_lambda);
+        std::vector<FacetFresnel> fresnel(n_lambda * n_facets);  // [l·facets + f]
         for (std::size_t l = 0; l < n_lambda; ++l) {
             const Band& bd = bands[l];
             const cd n2 = from_below ? cd(s.material.OutsideIndex(wavelengths_nm[l]), 0.0)
                                      : s.material.InsideIndex(wavelengths_nm[l]);
             // Q = k1 − k2 = −k0 (n1 ωi + n_o ωo).
-            work.k[3 * l] = -bd.k0 * bd.n1;
-            work.k[3 * l + 1] = -bd.k0 * bd.n1;
-            work.k[3 * l + 2] = -bd.k0 * bd.n2;
+            lit.k[3 * l] = -bd.k0 * bd.n1;
+            lit.k[3 * l + 1] = -bd.k0 * bd.n1;
+            lit.k[3 * l + 2] = -bd.k0 * bd.n2;
             for (std::size_t f = 0; f < n_facets; ++f) {
                 const Impl::Facet& fc = facets[f];
-                const FacetFresnel fr = EvaluateFresnel(s.material, fc.cos_i, bd.n1, n2, transmits);
-                work.amplitudes[(l * 2) * n_facets + f] =
+                const FacetFresnel& fr = fresnel[l * n_facets + f] =
+                    EvaluateFresnel(s.material, fc.cos_i, bd.n1, n2, transmits);
+                lit.amplitudes[(l * 2) * n_facets + f] =
                     AmplitudeCoefficients(true, fr, fc.cos_i, fc.area2);
-                work.amplitudes[(l * 2 + 1) * n_facets + f] =
+                lit.amplitudes[(l * 2 + 1) * n_facets + f] =
                     AmplitudeCoefficients(false, fr, fc.cos_i, fc.area2);
             }
         }
 
-        // Φ1_msk of C5 Eq 20: each lit facet's geometric first bounce (its
-        // mirror and refracted rays), where the surface meets it again.
+        // Φ1_msk of C5 Eq 20 per lit facet, its flux w²·cos_i·area over the window's.
         {
-            std::vector<double> flux(n_lambda, 0.0);
             std::uint64_t geo_rays = 0;
             const double inv =
                 1.0 / (cos_theta_i * (lattice_mode ? s.tile_w * s.tile_h : s.WindowPower()));
             for (std::size_t f = 0; f < n_facets; ++f) {
                 const Impl::Facet& fc = facets[f];
                 const double w = lattice_mode ? 1.0 : s.Window(fc.centroid.x, fc.centroid.y);
-                const double weight = w * w * fc.cos_i * 0.5 * fc.area2 * inv;
-                // Only light the first bounce could send there too counts: the
-                // mirror ray into the light's hemisphere, the refracted one
-                // into the other (Eq 20 compares the two per outgoing bin).
-                const V3 mirror = fc.m * (2.0 * fc.cos_i) - wi;
-                const bool mirror_masked =
-                    (mirror.z > 0.0) == upper_refl &&
-                    !s.Unoccluded(fc.centroid + fc.m * eps, mirror, geo_rays);
-                for (std::size_t l = 0; l < n_lambda; ++l) {
-                    const Band& bd = bands[l];
-                    const cd n2 = from_below ? cd(s.material.OutsideIndex(wavelengths_nm[l]), 0.0)
-                                             : s.material.InsideIndex(wavelengths_nm[l]);
-                    const FacetFresnel fr =
-                        EvaluateFresnel(s.material, fc.cos_i, bd.n1, n2, transmits);
-                    if (mirror_masked) {
-                        masked_geometric[l] +=
-                            weight * 0.5 * (std::norm(fr.r_s) + std::norm(fr.r_p));
-                    }
-                    if (transmits && fr.cos_t > 0.0) {
-                        const double eta = bd.n1 / bd.n2;
-                        const V3 refracted = wi * -eta + fc.m * (eta * fc.cos_i - fr.cos_t);
-                        if ((refracted.z > 0.0) != upper_refl &&
-                            !s.Unoccluded(fc.centroid - fc.m * eps, refracted, geo_rays)) {
-                            masked_geometric[l] += weight * 0.5 * (fr.t_s + fr.t_p);
-                        }
-                    }
-                }
+                add_masked_geometric(
+                    fc.centroid, fc.m, fc.cos_i, w * w * fc.cos_i * 0.5 * fc.area2 * inv,
+                    [&](std::size_t l) -> const FacetFresnel& { return fresnel[l * n_facets + f]; },
+                    geo_rays);
             }
             rays += geo_rays;
         }
@@ -1034,16 +1049,14 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         const double norm_mean = s.MeanNorm();
         const double inv_sub = 1.0 / double(n_dirs);
         out.coherent.assign(n_lambda, std::vector<double>(grid.bin_count(), 0.0));
-        out.masked_wave.assign(n_lambda, 0.0);
-        const double omega = grid.projected_solid_angle();
-        std::vector<std::vector<double>> masked_bins(n_lambda,
-                                                     std::vector<double>(grid.bin_count(), 0.0));
 
         // Bins in chunks that keep the rows' facet lists within ~64 M entries,
         // and at least 16 chunks a slice (its progress).
         const std::size_t chunk = std::max<std::size_t>(
             1, std::min(std::size_t(32e6 / double(std::max<std::size_t>(1, n_facets))),
                         (active.bins.size() + 15) / 16));
+        if (s.kernel) s.kernel->Load(lit);
+        WaveRows work;
         std::vector<std::vector<std::uint32_t>> seen, masked;
         std::vector<MsCx> sums;
         for (std::size_t first = 0; first < active.bins.size(); first += chunk) {
@@ -1114,7 +1127,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
             if (s.kernel) {
                 s.kernel->Evaluate(work, sums);
             } else {
-                s.EvaluateRows(work, vertices, vertex_wi, corners, sums);
+                s.EvaluateRows(lit, work, vertices, vertex_wi, corners, sums);
             }
             for (const MsWaveRow& row : work.rows) {
                 const std::uint64_t orders =
@@ -1133,7 +1146,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                     const std::int64_t row = row_of[r - first][std::size_t(slot)];
                     if (row < 0) continue;
                     for (std::size_t l = 0; l < n_lambda; ++l) {
-                        const double c1 = work.k[3 * l], c2 = work.k[3 * l + (reflection ? 1 : 2)];
+                        const double c1 = lit.k[3 * l], c2 = lit.k[3 * l + (reflection ? 1 : 2)];
                         double acc = 0.0;
                         for (int sy = 0; sy < n_sub; ++sy) {
                             for (int sx = 0; sx < n_sub; ++sx) {
@@ -1166,12 +1179,6 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                 }
             }
         }
-        for (std::size_t l = 0; l < n_lambda; ++l) {
-            for (std::size_t b = 0; b < grid.bin_count(); ++b) {
-                out.masked_wave[l] += masked_bins[l][b] * omega;
-            }
-        }
-        out.masked_geometric = masked_geometric;
     } else {
         // C5 App. A: per update and bin one point on A' distributed as the
         // window, summed into the bin's phasor (Eq 17/18 by Monte Carlo over
@@ -1205,8 +1212,6 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
             }
         };
         out.coherent.assign(n_lambda, std::vector<double>(grid.bin_count(), 0.0));
-        std::vector<std::vector<double>> masked_bins(n_lambda,
-                                                     std::vector<double>(grid.bin_count(), 0.0));
         // Accumulators per direction, wavelength and polarisation: the seen
         // field (0), the masked field (1) and the mean field χ (2).
         constexpr std::size_t kFields = 3;
@@ -1256,13 +1261,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
                             const double cos_i = Dot(m, wi);
                             const double mo = Dot(m, wo);
                             if (cos_i <= kGrazing || (reflection ? mo <= 0.0 : mo >= 0.0)) continue;
-                            V3 local = hit.position;
-                            if (s.scene.periodic) {
-                                local.x -= s.tile_w *
-                                           std::floor((local.x - s.scene.footprint[0]) / s.tile_w);
-                                local.y -= s.tile_h *
-                                           std::floor((local.y - s.scene.footprint[1]) / s.tile_h);
-                            }
+                            const V3 local = s.InTile(hit.position);
                             const bool seen =
                                 s.Unoccluded(local + m * (reflection ? eps : -eps), wo, my_rays);
                             const double jacobian = mass * cos_theta_i / cos_i;
@@ -1345,8 +1344,8 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
         // w·mass/∫w², the incident flux's density over the window's.
         constexpr std::uint64_t kGeometricSamples = 16384;
         const ms_u32 stream = 0xFFFFFFFFu;  // no bin has this index
-        out.masked_geometric.assign(n_lambda, 0.0);
         std::uint64_t geo_rays = 0;
+        std::vector<FacetFresnel> fresnel(n_lambda);
         for (std::uint64_t u = 0; u < kGeometricSamples; ++u) {
             double x, y;
             sample_point(MsSampleKey(key, ms_u32(u), stream), x, y);
@@ -1356,40 +1355,13 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
             const V3 m = from_below ? n * -1.0 : n;
             const double cos_i = Dot(m, wi);
             if (cos_i <= kGrazing) continue;
-            V3 local = hit.position;
-            if (s.scene.periodic) {
-                local.x -= s.tile_w * std::floor((local.x - s.scene.footprint[0]) / s.tile_w);
-                local.y -= s.tile_h * std::floor((local.y - s.scene.footprint[1]) / s.tile_h);
-            }
-            const double weight = s.Window(x, y) * mass / power / double(kGeometricSamples);
-            const V3 mirror = m * (2.0 * cos_i) - wi;
-            const bool mirror_masked =
-                (mirror.z > 0.0) == upper_refl && !s.Unoccluded(local + m * eps, mirror, geo_rays);
-            for (std::size_t l = 0; l < n_lambda; ++l) {
-                const Band& bd = bands[l];
-                const FacetFresnel fr = LookUp(bd.table, cos_i);
-                if (mirror_masked) {
-                    out.masked_geometric[l] +=
-                        weight * 0.5 * (std::norm(fr.r_s) + std::norm(fr.r_p));
-                }
-                if (transmits && fr.cos_t > 0.0) {
-                    const double eta = bd.n1 / bd.n2;
-                    const V3 refracted = wi * -eta + m * (eta * cos_i - fr.cos_t);
-                    if ((refracted.z > 0.0) != upper_refl &&
-                        !s.Unoccluded(local - m * eps, refracted, geo_rays)) {
-                        out.masked_geometric[l] += weight * 0.5 * (fr.t_s + fr.t_p);
-                    }
-                }
-            }
+            for (std::size_t l = 0; l < n_lambda; ++l) fresnel[l] = LookUp(bands[l].table, cos_i);
+            add_masked_geometric(
+                s.InTile(hit.position), m, cos_i,
+                s.Window(x, y) * mass / power / double(kGeometricSamples),
+                [&](std::size_t l) -> const FacetFresnel& { return fresnel[l]; }, geo_rays);
         }
         rays += geo_rays;
-        const double omega = grid.projected_solid_angle();
-        out.masked_wave.assign(n_lambda, 0.0);
-        for (std::size_t l = 0; l < n_lambda; ++l) {
-            for (std::size_t b = 0; b < grid.bin_count(); ++b) {
-                out.masked_wave[l] += masked_bins[l][b] * omega;
-            }
-        }
     }
     s.embree.Check("tracing visibility rays");
 
@@ -1397,12 +1369,15 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
     const std::size_t per = grid.bins_per_hemisphere();
     out.coherent_reflected.assign(n_lambda, 0.0);
     out.coherent_transmitted.assign(n_lambda, 0.0);
+    out.masked_wave.assign(n_lambda, 0.0);
+    out.masked_geometric = masked_geometric;
     for (std::size_t l = 0; l < n_lambda; ++l) {
         for (std::size_t b = 0; b < grid.bin_count(); ++b) {
             const bool upper = b < per;
             (upper == upper_refl ? out.reflected[l] : out.transmitted[l]) += out.f[l][b] * omega;
             (upper == upper_refl ? out.coherent_reflected[l] : out.coherent_transmitted[l]) +=
                 out.coherent[l][b] * omega;
+            out.masked_wave[l] += masked_bins[l][b] * omega;
             if (!noise_bins.empty()) out.noise[l] += noise_bins[l][b] * omega;
         }
     }

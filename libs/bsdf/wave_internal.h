@@ -61,15 +61,19 @@ struct WaveSlice {
     double seconds = 0.0;
 };
 
-// The facet integral's phasor sums of one slice (a chunk of its bins), as
-// the evaluators take them: every row's n_sub² directions × wavelengths, s
-// and p, into out[((row·n_sub² + k)·n_lambda + l)·2 + pol].
-struct WaveRows {
+// The facet integral of one slice as the evaluators take it: the lit
+// facets, their amplitudes and the wave-vector factors (WaveFacets, the same
+// for the whole slice), and a chunk of its bins' rows (WaveRows): every
+// row's n_sub² directions × wavelengths, s and p, are summed into
+// out[((row·n_sub² + k)·n_lambda + l)·2 + pol].
+struct WaveFacets {
     MsWaveParams params{};
     std::vector<MsWaveFacet> facets;          // lit facets
     std::vector<MsWaveAmplitude> amplitudes;  // [(l·2 + side)·facets + f], side 1: transmission
     std::vector<double> k;                    // 3 per wavelength, see MsWaveParams
-    std::vector<std::uint32_t> list;          // the rows' facet indices
+};
+struct WaveRows {
+    std::vector<std::uint32_t> list;  // the rows' facet indices
     std::vector<MsWaveRow> rows;
 };
 
@@ -79,6 +83,8 @@ class WaveKernel {
   public:
     virtual ~WaveKernel() = default;
     virtual std::string device() const = 0;
+    // The slice's facets, kept on the device for the Evaluate calls that follow.
+    virtual void Load(const WaveFacets& facets) = 0;
     // out is resized to rows × n_sub² × n_lambda × 2.
     virtual void Evaluate(const WaveRows& rows, std::vector<MsCx>& out) = 0;
 };

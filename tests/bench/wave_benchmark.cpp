@@ -24,7 +24,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <random>
 
 #include "../bsdf/test_meshes.h"
 #include "microscatter/bsdf/simulate.h"
@@ -140,32 +139,9 @@ void BM_GratingErrorVsTime(benchmark::State& state) {
     state.counters["samples"] = double(s.samples);
 }
 
-// A Gaussian random surface: a sum of 400 cosines with Gaussian-distributed
-// wave vectors on the tile's reciprocal lattice (correlation ℓ), scaled to Sq.
-mg::Mesh RoughTile() {
-    const double l = 8.0, sq = 0.04, corr = 1.0;
-    std::mt19937_64 rng(7);
-    std::normal_distribution<double> normal(0.0, 1.0);
-    std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
-    struct Wave {
-        double kx, ky, phi;
-    };
-    std::vector<Wave> waves;
-    while (waves.size() < 400) {
-        const double kx = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
-        const double ky = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
-        if (kx == 0.0 && ky == 0.0) continue;
-        waves.push_back({kx, ky, phase(rng)});
-    }
-    const double a = sq * std::sqrt(2.0 / double(waves.size()));
-    return Tile(
-        [&](double x, double y) {
-            double z = 0.0;
-            for (const Wave& w : waves) z += std::cos(w.kx * x + w.ky * y + w.phi);
-            return a * z;
-        },
-        l, l, 64, 64);
-}
+// The Gaussian random rough mirror: 8 µm, Sq 40 nm, correlation 1 µm, 400
+// cosines, 64 × 64 quads (8192 triangles).
+mg::Mesh RoughTile() { return microscatter::test::RoughTile(8.0, 0.04, 1.0, 400, 7, 64); }
 
 void BM_RoughErrorVsTime(benchmark::State& state) {
     if (Skip(state)) return;

@@ -2,7 +2,9 @@
 // a grid and extruded profiles.
 #pragma once
 
+#include <cmath>
 #include <functional>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -56,6 +58,35 @@ inline microgeom::Mesh Profile(const std::vector<std::pair<double, double>>& xz,
     mesh.tiling.tile = microgeom::Box2{xz.front().first, 0.0, xz.back().first, ly};
     mesh.source = "test profile";
     return mesh;
+}
+
+// A Gaussian random rough periodic tile of side l: the sum of `count`
+// cosines with random phases whose wave vectors lie on the tile's reciprocal
+// lattice, Gaussian-distributed for a correlation length corr, scaled to the
+// rms height sq; n × n quads; the same tile for the same seed.
+inline microgeom::Mesh RoughTile(double l, double sq, double corr, std::size_t count, unsigned seed,
+                                 int n) {
+    constexpr double kPi = 3.14159265358979323846;
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
+    struct Cos {
+        double kx, ky, phi;
+    };
+    std::vector<Cos> waves;
+    while (waves.size() < count) {
+        const double kx = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
+        const double ky = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
+        if (kx != 0.0 || ky != 0.0) waves.push_back({kx, ky, phase(rng)});
+    }
+    const double a = sq * std::sqrt(2.0 / double(waves.size()));
+    return Heightfield(
+        [&](double x, double y) {
+            double z = 0.0;
+            for (const Cos& w : waves) z += std::cos(w.kx * x + w.ky * y + w.phi);
+            return a * z;
+        },
+        l, l, n, n, true);
 }
 
 }  // namespace microscatter::test

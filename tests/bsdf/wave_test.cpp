@@ -13,7 +13,6 @@
 #include <cmath>
 #include <complex>
 #include <functional>
-#include <random>
 
 #include "microscatter/bsdf/simulate.h"
 #include "microscatter/core/error.h"
@@ -459,26 +458,7 @@ TEST(Wave, MonteCarloAgreesWithTheFacetIntegralWithinItsStandardError) {
 // orders carry the rest of the flux.
 TEST(Wave, RoughSurfaceCoherentSpecularIsTheTilesMeanPhase) {
     const double l = 4.0, sq = 0.03, corr = 0.5, lambda = 0.5;
-    std::mt19937_64 rng(11);
-    std::normal_distribution<double> normal(0.0, 1.0);
-    std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
-    struct Cos {
-        double kx, ky, phi;
-    };
-    std::vector<Cos> waves;
-    while (waves.size() < 200) {
-        const double kx = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
-        const double ky = std::round(normal(rng) * l / (kPi * corr)) * 2 * kPi / l;
-        if (kx != 0.0 || ky != 0.0) waves.push_back({kx, ky, phase(rng)});
-    }
-    const double a = sq * std::sqrt(2.0 / double(waves.size()));
-    auto height = [&](double x, double y) {
-        double z = 0.0;
-        for (const Cos& w : waves) z += std::cos(w.kx * x + w.ky * y + w.phi);
-        return a * z;
-    };
-    const int n = 32;
-    const mg::Mesh tile = Heightfield(height, l, l, n, n, true);
+    const mg::Mesh tile = microscatter::test::RoughTile(l, sq, corr, 200, 11, 32);
     bs::SimulationOptions o = WaveOptions(0.0, 4.0, 47);
     o.boundary = bs::Boundary::kPeriodic;
     const auto t = bs::Simulate(tile, bs::Material::Mirror(1.0), o);

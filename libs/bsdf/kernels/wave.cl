@@ -78,8 +78,7 @@ __kernel void wave_rows(const MsWaveParams params, __global const MsWaveFacet* f
             MsRowSum(facets, table, facet_list, row.count, 0.0, 0.0, qz, x, y, wz,
                      params.lattice ? 0 : 2, &sum_s, &sum_p);
         } else if (!params.lattice) {
-            MsRowSum(facets, table, facet_list, row.count, qx, qy, qz, x, y, wz, 1, &sum_s,
-                     &sum_p);
+            MsRowSum(facets, table, facet_list, row.count, qx, qy, qz, x, y, wz, 1, &sum_s, &sum_p);
         } else {
             /* Poisson summation over the tile's reciprocal lattice (see wave.cpp). */
             const double sigma = params.sigma, reach = params.reach;
