@@ -313,8 +313,10 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
     cmd->add_option("--coherence-sigma-um", a.coherence_sigma,
                     "WS/WM: the window's sigma in um, instead of --coherence (-1: unset)");
     cmd->add_option("--integrator", a.integrator,
-                    "WS/WM: facet (closed-form phase integral per triangle), mc (the thesis' "
-                    "Monte Carlo) or auto (facet when affordable)")
+                    "WS/WM: facet (closed-form phase integral per triangle), orders (each "
+                    "lattice order of a periodic tile once, splatted into the bins), mc (the "
+                    "thesis' Monte Carlo) or auto (the cheapest predicted to reach the target "
+                    "error within the time budget; none: refuses before working)")
         ->capture_default_str();
     cmd->add_option("--subsamples", a.subsamples,
                     "WS/WM facet integral: directions per bin axis (0: from the window's "
@@ -324,9 +326,12 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
         ->capture_default_str();
     cmd->add_option("--target-error", a.target_error,
                     "stop a slice once the relative standard error of its DSSF and of its peak "
-                    "bins is below this (0: off)")
+                    "bins is below this (0: off); WS/WM: the relative L2 error the first "
+                    "bounce's integrator must be predicted to meet (0: 0.01)")
         ->capture_default_str();
-    cmd->add_option("--time-budget", a.time_budget, "seconds per slice at most (0: off)")
+    cmd->add_option("--time-budget", a.time_budget,
+                    "seconds per slice at most (0: off; WS/WM: 600, and a first bounce "
+                    "predicted to take longer is refused before the work)")
         ->capture_default_str();
     cmd->add_option("--seed", a.seed, "random seed")->capture_default_str();
     cmd->add_option("--max-depth", a.max_depth, "interactions before a path counts as lost")
@@ -421,6 +426,8 @@ bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_l
         a.coherence_sigma >= 0.0 ? a.coherence_sigma : bs::ParseCoherence(a.coherence);
     o.wave.integrator = bs::ParseWaveIntegrator(a.integrator);
     o.wave.direction_subsamples = a.subsamples;
+    if (a.target_error > 0.0) o.wave.target_error = a.target_error;
+    if (a.time_budget > 0.0) o.wave.time_budget_s = a.time_budget;
     if (a.bands < 0 || a.bands > 1000) {
         throw ms::InvalidArgument(fmt::format("--bands {}: allowed 1..1000", a.bands));
     }

@@ -217,27 +217,47 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
     const std::string sums_on = kernel ? "OpenCL, " + kernel->device() : std::string("the host");
     const detail::WaveSolver solver(scene, material, options.wave, options.threads,
                                     std::move(kernel));
-    const detail::WavePlan plan = solver.Plan(table.wavelengths_nm, table.grid, options.samples);
+    const detail::WavePlan plan =
+        solver.Plan(table.wavelengths_nm, table.grid, options.samples, table.incident);
     const double sigma = options.wave.coherence_sigma_um;
     notes.push_back(fmt::format(
         "wave optics: first bounce by the Kirchhoff integrals (C5 Eqs 17-18), {}; {}",
         sigma > 0.0 ? fmt::format("Gaussian coherence window sigma {:.3g} um", sigma)
                     : std::string("no coherence window (the whole footprint is coherent)"),
         plan.reason));
+    if (plan.cells_x * plan.cells_y > 1) {
+        notes.push_back(fmt::format(
+            "wave optics: the periodic tile is {}x{} identical cells: the lattice sums run over "
+            "one cell ({}x fewer facet evaluations, exactly)",
+            plan.cells_x, plan.cells_y, plan.cells_x * plan.cells_y * plan.cells_x * plan.cells_y));
+    }
+    const detail::WaveEstimate& chosen = plan.chosen();
+    const std::string predicted = fmt::format(
+        "predicted: {:.3g} s a slice, {:.3g} evaluations, {:.3g} rays, relative L2 error {}",
+        chosen.seconds, chosen.evaluations, chosen.rays,
+        std::isfinite(chosen.error) ? fmt::format("{:.2g}", chosen.error)
+                                    : std::string("unbounded"));
     if (plan.integrator == WaveIntegrator::kFacet) {
-        notes.push_back(
-            fmt::format("wave optics: facet integral, {}x{} directions per bin, phasor sums on {}",
-                        plan.subsamples, plan.subsamples, sums_on));
+        notes.push_back(fmt::format(
+            "wave optics: integrator facet, {}x{} directions per bin, phasor sums on {}; {}",
+            plan.subsamples, plan.subsamples, sums_on, predicted));
         if (!plan.warning.empty()) notes.push_back("warning: " + plan.warning);
+    } else if (plan.integrator == WaveIntegrator::kOrders) {
+        notes.push_back(fmt::format(
+            "wave optics: integrator orders (each lattice order once per wavelength and side, "
+            "Chebyshev nodes in q_z within {:.2g} of each order's sum of |a|, visibility toward "
+            "the order), {}x{} directions per bin, on the host; {}",
+            plan.node_tolerance, plan.subsamples, plan.subsamples, predicted));
     } else {
         notes.push_back(fmt::format(
-            "wave optics: Monte Carlo, {} samples per bin (|I|^2 without its noise floor, "
-            "clamped at 0; the standard error per bin falls as 1/sqrt(samples))",
-            plan.updates));
+            "wave optics: integrator mc, {} samples per bin (|I|^2 without its noise floor, "
+            "clamped at 0; the standard error per bin falls as 1/sqrt(samples)); {} (pilot)",
+            plan.updates, predicted));
     }
     const std::size_t n_lambda = table.wavelengths_nm.size();
     const bool ws = options.mode == Mode::kWS;
-    double worst_gain = 0.0, worst_noise = 0.0, worst_lost = 0.0;
+    double worst_gain = 0.0, worst_noise = 0.0, worst_lost = 0.0, worst_seconds = 0.0;
+    double worst_evaluations = 0.0, worst_rays = 0.0;
     for (std::size_t i = 0; i < table.incident.size(); ++i) {
         const std::uint64_t key = MsMix64(options.seed ^ MsMix64(0x7A5E0F11ull + i));
         const detail::WaveSlice w = solver.Compute(plan, table.incident[i], table.wavelengths_nm,
@@ -251,6 +271,9 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
                                                        p.wave = true;
                                                        options.progress(p);
                                                    });
+        worst_seconds = std::max(worst_seconds, w.seconds);
+        worst_evaluations = std::max(worst_evaluations, double(w.evaluations));
+        worst_rays = std::max(worst_rays, double(w.rays));
         for (std::size_t l = 0; l < n_lambda; ++l) {
             worst_noise = std::max(worst_noise, w.noise[l]);
             Slice& slice = table.At(i, l);
@@ -298,13 +321,16 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
                 options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
         }
     }
+    notes.push_back(fmt::format(
+        "wave optics: measured: {:.3g} s, {:.3g} evaluations, {:.3g} rays (the slowest slice)",
+        worst_seconds, worst_evaluations, worst_rays));
     if (worst_noise > 0.1) {
         notes.push_back(fmt::format(
             "warning: wave optics by Monte Carlo: at {} samples per bin its noise carries {:.3g}x "
             "the incident flux (removed only in expectation; the slice and its energy terms "
             "are unreliable); the noise falls as 1/samples: raise --samples about {:.0f}-fold, "
             "or use --integrator facet ({:.3g} phase evaluations a slice)",
-            plan.updates, worst_noise, std::ceil(worst_noise / 0.01), plan.facet_cost));
+            plan.updates, worst_noise, std::ceil(worst_noise / 0.01), plan.facet.evaluations));
     }
     notes.push_back(fmt::format(
         "wave optics: masked diffracted light the model omits (C5 Eq 20, f_lost): up to {:.3g} "
@@ -458,8 +484,14 @@ void ValidateOptions(const SimulationOptions& options) {
             fmt::format("--subsamples {} is outside 0..64 (0: chosen from the coherence window)",
                         wave.direction_subsamples));
     }
-    if (!(wave.facet_budget > 0.0)) {
-        throw InvalidArgument(fmt::format("facet budget {} must be > 0", wave.facet_budget));
+    if (!(wave.target_error > 0.0 && wave.target_error < 1.0)) {
+        throw InvalidArgument(fmt::format(
+            "wave optics target error {} is outside (0, 1) (a relative L2 error, e.g. 0.01)",
+            wave.target_error));
+    }
+    if (!(wave.time_budget_s > 0.0)) {
+        throw InvalidArgument(
+            fmt::format("wave optics time budget {} s must be > 0", wave.time_budget_s));
     }
 }
 

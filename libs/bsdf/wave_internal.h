@@ -19,15 +19,33 @@
 
 namespace microscatter::bsdf::detail {
 
-// How one slice is integrated, and why.
+// How the slices of a run are integrated, and why: every integrator's
+// predicted cost and error (the error as the relative L2 error of a slice's
+// first bounce; 0 for the facet integral, exact for the triangles when its
+// directions resolve the peaks; infinite where it cannot be used).
+struct WaveEstimate {
+    double evaluations = 0.0;  // facet: phase evaluations; orders: facet-node; mc: samples
+    double rays = 0.0;         // visibility rays
+    double seconds = 0.0;      // per slice, on this machine's threads (wave.cpp's rates)
+    double error = 0.0;
+    bool available = false;
+};
 struct WavePlan {
     WaveIntegrator integrator = WaveIntegrator::kFacet;
-    int subsamples = 1;         // facet: directions per axis per bin
+    int subsamples = 1;         // directions per axis per bin
     std::uint64_t updates = 0;  // Monte Carlo: samples per bin
-    double cost = 0.0;          // facet: evaluations; Monte Carlo: samples
-    double facet_cost = 0.0;    // what the facet integral would take (evaluations)
+    WaveEstimate facet, orders, mc;
+    // orders: the Chebyshev interpolation's bound per order, relative to the
+    // order's Σ|a|·area (see wave.cpp), and the tile's cells (FindCells).
+    double node_tolerance = 1e-5;
+    int cells_x = 1, cells_y = 1;
     std::string reason;
     std::string warning;  // when the facet integral under-resolves the peaks, else empty
+    const WaveEstimate& chosen() const {
+        return integrator == WaveIntegrator::kFacet    ? facet
+               : integrator == WaveIntegrator::kOrders ? orders
+                                                       : mc;
+    }
 };
 
 struct WaveSlice {
@@ -107,8 +125,11 @@ class WaveSolver {
 
     // samples: the slice's sample budget (Monte Carlo: samples per slice, as
     // the path tracer counts them).
+    // incident: the run's directions (the plan is the worst slice's). kAuto
+    // with nothing predicted to meet the target within the budget:
+    // InvalidArgument, naming each integrator's cost and what would help.
     WavePlan Plan(const std::vector<double>& wavelengths_nm, const OutgoingGrid& grid,
-                  std::uint64_t samples) const;
+                  std::uint64_t samples, const std::vector<IncidentDirection>& incident) const;
     // key: the slice's random stream (Monte Carlo). progress (may be empty):
     // called from the calling thread with the fraction of the slice's bins
     // done (the facet integral, at least 16 times a slice).

@@ -20,3 +20,4 @@ target_include_directories(test_bsdf_shading_normals PRIVATE ${PROJECT_SOURCE_DI
 microscatter_add_test(NAME bsdf_wave SOURCES wave_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 microscatter_add_test(NAME bsdf_wave_limit SOURCES wave_limit_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 microscatter_add_test(NAME bsdf_analyze SOURCES analyze_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
+microscatter_add_test(NAME bsdf_wave_orders SOURCES wave_orders_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)

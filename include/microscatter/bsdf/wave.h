@@ -48,17 +48,34 @@ namespace microscatter::bsdf {
 // How I(ωo) is evaluated.
 //   kFacet        the closed-form integral of the plane-wave phase over each
 //                 flat triangle (physical optics), visibility tested at its
-//                 centroid, the window at its centroid; deterministic, cost
-//                 triangles × bins × wavelengths. Its phasor sums run on the
-//                 host's threads or, with the OpenCL backend, in an OpenCL
-//                 kernel (kernels/wave.cl), with the same formulas.
+//                 centroid toward each bin's centre, the window at its
+//                 centroid; deterministic, cost triangles × bins × directions
+//                 per bin × wavelengths (× the ~9 lattice orders within the
+//                 window's reach on a periodic tile). Its phasor sums run on
+//                 the host's threads or, with the OpenCL backend, in an
+//                 OpenCL kernel (kernels/wave.cl), with the same formulas.
+//   kOrders       periodic tiles under a window: the far field is the
+//                 tile's reciprocal-lattice orders, each spread by the
+//                 window's transform (the Poisson sum). Each order's tile
+//                 integral T_G is evaluated once per wavelength and side —
+//                 exactly linear in ωo for the amplitude, Chebyshev-
+//                 interpolated in q_z across the window's reach (the
+//                 interpolation error bounded, see wave.cpp), the
+//                 visibility toward the order's own direction — and its
+//                 Gaussian summed coherently into the bins. Cost orders ×
+//                 nodes × triangles: 100-1000x below kFacet's.
 //   kMonteCarlo   the thesis' estimator (C5 App. A): per progressive update
 //                 one point on the projected area A' (distributed as the
 //                 window) and one direction in each outgoing bin, summed into
 //                 a phasor per bin; noise floor ~ 1/updates per bin.
-//   kAuto         the facet integral when its cost is affordable, else Monte Carlo.
-enum class WaveIntegrator { kAuto, kFacet, kMonteCarlo };
-std::string_view WaveIntegratorName(WaveIntegrator integrator);  // "auto", "facet", "mc"
+//   kAuto         the cheapest integrator predicted (before the work: the
+//                 plan's costs, a pilot run for Monte Carlo's noise) to meet
+//                 WaveOptions::target_error within time_budget_s; if none
+//                 does, the run is refused (InvalidArgument) naming what
+//                 would make it affordable.
+enum class WaveIntegrator { kAuto, kFacet, kMonteCarlo, kOrders };
+// "auto", "facet", "mc", "orders"
+std::string_view WaveIntegratorName(WaveIntegrator integrator);
 // InvalidArgument listing the names for anything else.
 WaveIntegrator ParseWaveIntegrator(std::string_view name);
 
@@ -71,13 +88,15 @@ struct WaveOptions {
     // the footprint, µm; 0: no window, the whole footprint is coherent.
     double coherence_sigma_um = kSunCoherenceSigmaUm;
     WaveIntegrator integrator = WaveIntegrator::kAuto;
-    // Facet integral: directions per axis at which each bin is evaluated (the
-    // bin's value is their mean); 0: chosen from the window's angular scale
-    // so that a diffraction peak is resolved (see wave.cpp).
+    // Directions per axis at which each bin is evaluated (the bin's value is
+    // their mean); 0: chosen from the window's angular scale so that a
+    // diffraction peak is resolved (see wave.cpp).
     int direction_subsamples = 0;
-    // The facet integral's cost (triangle-direction-wavelength evaluations per
-    // slice) above which kAuto uses Monte Carlo.
-    double facet_budget = 4e9;
+    // kAuto: the relative L2 error of a slice's first bounce (over all its
+    // bins and wavelengths) the chosen integrator must be predicted to meet,
+    // in (0, 1); and the seconds a slice may take, > 0.
+    double target_error = 0.01;
+    double time_budget_s = 600.0;
 };
 
 // Parses --coherence: "sun" (kSunCoherenceSigmaUm), "none" (0), or a length

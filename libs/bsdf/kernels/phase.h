@@ -184,6 +184,22 @@ typedef struct {
     ms_phase_i32 n_sub, n_lambda, n_facets, lattice;
 } MsWaveParams;
 
+/* The Kirchhoff amplitudes of a facet toward ωo, s and p: A + B·mo, mo = m·ωo. */
+MS_PHASE_INLINE void MsAmplitudeAt(MsWaveAmplitude amp, double mo, MsCx* a_s, MsCx* a_p) {
+    *a_s = MsCxAdd(amp.a_s, MsCxScale(amp.b_s, mo));
+    *a_p = MsCxAdd(amp.a_p, MsCxScale(amp.b_p, mo));
+}
+
+/* The Poisson sum's weight of a reciprocal-lattice order G at the transverse
+ * wave vector q_t, κ = q_t − G: the window's transform over the cell's
+ * area, W̃(κ)/area = 2πσ²/area·e^{iκ·c}·e^{−σ²|κ|²/2} (c the window's centre). */
+MS_PHASE_INLINE MsCx MsPoissonWeight(double kx, double ky, double sigma, double area, double cx,
+                                     double cy) {
+    const double s2 = sigma * sigma;
+    return MsCxScale(MsCxPolar(kx * cx + ky * cy), 2.0 * 3.14159265358979323846 * s2 / area *
+                                                       exp(-0.5 * s2 * (kx * kx + ky * ky)));
+}
+
 /* What a row of facets integrates: the plane wave of the full wave vector Q
  * under the window w (MS_WAVE_FULL), or only its normal part q_z, under w²
  * (MS_WAVE_MEAN: the window-weighted mean field of the coherent part). */

@@ -34,9 +34,8 @@ static inline void MsRowSum(__global const MsWaveFacet* facets,
         const MsCx term = MsFacetTerm(t0, t1, t2, MsCxPolar(t0), MsCxPolar(t1), MsCxPolar(t2),
                                       f->envelope, f->ge1, f->ge2, f->exp1, f->exp2, window);
         const double mo = MsDot3(f->m, wx, wy, wz);
-        const MsWaveAmplitude amp = table[fi];
-        const MsCx as = MsCxAdd(amp.a_s, MsCxScale(amp.b_s, mo));
-        const MsCx ap = MsCxAdd(amp.a_p, MsCxScale(amp.b_p, mo));
+        MsCx as, ap;
+        MsAmplitudeAt(table[fi], mo, &as, &ap);
         s = MsCxAdd(s, MsCxMul(as, term));
         p = MsCxAdd(p, MsCxMul(ap, term));
     }
@@ -92,9 +91,8 @@ __kernel void wave_rows(const MsWaveParams params, __global const MsWaveFacet* f
                     const double kx = qx - gx, ky = qy - gy;
                     const double k2 = kx * kx + ky * ky;
                     if (k2 > reach * reach) continue;
-                    const MsCx weight = MsCxScale(
-                        MsCxPolar(kx * params.cx + ky * params.cy),
-                        2.0 * M_PI * sigma * sigma / params.area * exp(-0.5 * sigma * sigma * k2));
+                    const MsCx weight =
+                        MsPoissonWeight(kx, ky, sigma, params.area, params.cx, params.cy);
                     MsCx ts, tp;
                     MsRowSum(facets, table, facet_list, row.count, gx, gy, qz, x, y, wz, 0, &ts,
                              &tp);
