@@ -53,7 +53,8 @@ mg::PatchSize ParseSize(const std::string& text, const std::string& field) {
 }
 
 // "hemispheres:radius=2,spacing=5,size=20x20" → a generated mesh. Keys are the
-// microgeom tool's option names without the dashes.
+// microgeom tool's option names without the dashes
+// ("grating:profile=binary,period=4,depth=0.125,duty=0.5").
 mg::Mesh GenerateFromSpec(const std::string& spec) {
     const std::size_t colon = spec.find(':');
     const std::string kind_name = spec.substr(0, colon);
@@ -77,6 +78,15 @@ mg::Mesh GenerateFromSpec(const std::string& spec) {
         if (it == values.end()) return;
         field = ParseNumber(it->second, fmt::format("--generate {}: {}", kind_name, key));
         values.erase(it);
+    };
+    auto take_count = [&](const char* key, int& field) {
+        double v = field;
+        take(key, v);
+        if (v != std::floor(v) || std::abs(v) > 1e9) {
+            throw ms::InvalidArgument(
+                fmt::format("--generate {}: {} = {} is not a whole number", kind_name, key, v));
+        }
+        field = static_cast<int>(v);
     };
     auto take_common = [&](auto& p) {
         auto it = values.find("size");
@@ -105,6 +115,23 @@ mg::Mesh GenerateFromSpec(const std::string& spec) {
                 take("radius", p.radius_um);
                 take("center-height", p.center_height_um);
                 take("spacing", p.spacing_um);
+            } else if constexpr (std::is_same_v<P, mg::GratingParams>) {
+                if (auto it = values.find("profile"); it != values.end()) {
+                    p.profile = mg::ParseGratingProfile(it->second);
+                    values.erase(it);
+                }
+                if (values.count("depth") && values.count("blaze")) {
+                    throw ms::InvalidArgument(fmt::format(
+                        "--generate {}: give depth or blaze, not both (a blazed grating's depth "
+                        "is period * tan(blaze))",
+                        spec));
+                }
+                take("period", p.period_um);
+                take("depth", p.depth_um);
+                take("duty", p.duty);
+                take("blaze", p.blaze_deg);
+                take_count("chords", p.chords_per_period);
+                take_count("rows", p.rows);
             } else if constexpr (std::is_same_v<P, mg::AxiconParams>) {
                 take("radius-x", p.radius_x_um);
                 take("radius-y", p.radius_y_um);

@@ -275,6 +275,28 @@ int main(int argc, char** argv) {
     g_axicon->add_option("--spacing-y", axicon.spacing_y_um, "period along y (µm)");
     add_common(g_axicon, "3x3");
 
+    mg::GratingParams grating;
+    std::string grating_profile(mg::ToString(grating.profile));
+    auto* g_grating = gen->add_subcommand(
+        "grating",
+        "1D grating: a profile along x extruded along y (tileable); sinusoidal, binary (vertical "
+        "walls) or blazed (sawtooth with a vertical back wall)");
+    g_grating->add_option("--profile", grating_profile, "sinusoidal, binary or blazed");
+    g_grating->add_option("--period", grating.period_um,
+                          "period along x (µm); the width is rounded to whole periods");
+    auto* grating_depth =
+        g_grating->add_option("--depth", grating.depth_um, "peak-to-valley depth (µm), > 0");
+    g_grating->add_option("--duty", grating.duty, "binary: land width / period, (0, 1)");
+    g_grating
+        ->add_option("--blaze", grating.blaze_deg,
+                     "blazed: facet angle (deg), (0, 90), instead of --depth (depth = period·tan); "
+                     "0: from --depth")
+        ->excludes(grating_depth);
+    g_grating->add_option("--chords", grating.chords_per_period,
+                          "sinusoidal: chords per period, even, >= 4");
+    g_grating->add_option("--rows", grating.rows, "cells along y, >= 1");
+    add_common(g_grating, "40x40");
+
     mg::NoiseSurfaceParams noise_surface;
     double noise_scale_um = 5.0;
     auto* g_noise = gen->add_subcommand(
@@ -392,6 +414,11 @@ int main(int argc, char** argv) {
                 axicon.size = size;
                 axicon.resolution_um = resolution_um;
                 mesh = mg::GenerateAxicon(axicon);
+            } else if (g_grating->parsed()) {
+                grating.profile = mg::ParseGratingProfile(grating_profile);
+                grating.size = size;
+                grating.resolution_um = resolution_um;
+                mesh = mg::GenerateGrating(grating);
             } else if (g_noise->parsed()) {
                 noise_surface.size = size;
                 noise_surface.field = mg::SingleScaleNoise(noise_scale_um);

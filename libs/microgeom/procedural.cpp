@@ -907,6 +907,181 @@ Mesh GenerateAxicon(const AxiconParams& params) {
                                     Num(spec.c), Num(spec.sx), Num(spec.sy)));
 }
 
+std::string_view ToString(GratingProfile profile) {
+    switch (profile) {
+        case GratingProfile::kSinusoidal:
+            return "sinusoidal";
+        case GratingProfile::kBinary:
+            return "binary";
+        case GratingProfile::kBlazed:
+            return "blazed";
+    }
+    return "unknown";
+}
+
+GratingProfile ParseGratingProfile(std::string_view name) {
+    for (GratingProfile p :
+         {GratingProfile::kSinusoidal, GratingProfile::kBinary, GratingProfile::kBlazed}) {
+        if (name == ToString(p)) return p;
+    }
+    throw InvalidArgument(
+        fmt::format("grating: profile '{}' is unknown: allowed sinusoidal, binary, blazed", name));
+}
+
+namespace {
+
+constexpr std::string_view kGratingKind = "grating";
+
+void CheckGrating(const GratingParams& p) {
+    constexpr std::string_view kind = kGratingKind;
+    if (p.profile != GratingProfile::kSinusoidal && p.profile != GratingProfile::kBinary &&
+        p.profile != GratingProfile::kBlazed) {
+        throw InvalidArgument("grating: profile must be sinusoidal, binary or blazed");
+    }
+    CheckPositive(kind, "period_um", p.period_um);
+    CheckFinite(kind, "blaze_deg", p.blaze_deg);
+    const bool blazed = p.profile == GratingProfile::kBlazed;
+    if (!blazed && p.blaze_deg != 0.0) {
+        throw InvalidArgument(fmt::format(
+            "{}: blaze_deg = {} applies to profile blazed only (profile is {}); allowed 0 here",
+            kind, Num(p.blaze_deg), ToString(p.profile)));
+    }
+    if (!(p.blaze_deg >= 0.0 && p.blaze_deg < 90.0)) {
+        throw InvalidArgument(fmt::format(
+            "{}: blaze_deg = {} is out of range: allowed (0, 90), or 0 to take it from depth_um",
+            kind, Num(p.blaze_deg)));
+    }
+    if (!(blazed && p.blaze_deg > 0.0)) CheckPositive(kind, "depth_um", p.depth_um);
+    CheckFinite(kind, "duty", p.duty);
+    if (!(p.duty > 0.0 && p.duty < 1.0)) {
+        throw InvalidArgument(
+            fmt::format("{}: duty = {} is out of range: allowed (0, 1) (land width / period)", kind,
+                        Num(p.duty)));
+    }
+    if (p.chords_per_period < 4 || p.chords_per_period % 2 != 0) {
+        throw InvalidArgument(fmt::format(
+            "{}: chords_per_period = {} is out of range: allowed even numbers >= 4 (crests and "
+            "troughs are vertices)",
+            kind, p.chords_per_period));
+    }
+    if (p.rows < 1) {
+        throw InvalidArgument(
+            fmt::format("{}: rows = {} is out of range: allowed >= 1", kind, p.rows));
+    }
+    CheckSize(kind, p.size);
+    CheckResolution(kind, p.resolution_um);
+}
+
+// One period of the profile, (x, z) for x from 0 to Λ (the last point repeats
+// the first shifted by Λ); a wall is two consecutive points with equal x.
+std::vector<std::array<double, 2>> GratingPeriod(const GratingParams& p, double depth_um) {
+    const double l = p.period_um, d = depth_um;
+    switch (p.profile) {
+        case GratingProfile::kSinusoidal: {
+            const int n = p.chords_per_period;
+            std::vector<std::array<double, 2>> period;
+            for (int i = 0; i <= n; ++i) {
+                // i % n: the last point's height equals the first exactly.
+                const double phase = 2.0 * kPi * static_cast<double>(i % n) / n;
+                period.push_back({i == n ? l : l * i / n, 0.5 * d * (1.0 - std::cos(phase))});
+            }
+            period[static_cast<std::size_t>(n / 2)][1] = d;  // the crest exactly
+            return period;
+        }
+        case GratingProfile::kBinary: {
+            const double x1 = 0.5 * (1.0 - p.duty) * l, x2 = 0.5 * (1.0 + p.duty) * l;
+            return {{0.0, 0.0}, {x1, 0.0}, {x1, d}, {x2, d}, {x2, 0.0}, {l, 0.0}};
+        }
+        case GratingProfile::kBlazed:
+            return {{0.0, 0.5 * d}, {0.5 * l, d}, {0.5 * l, 0.0}, {l, 0.5 * d}};
+    }
+    return {};
+}
+
+}  // namespace
+
+double GratingBlazeDeg(const GratingParams& params) {
+    CheckGrating(params);
+    if (params.blaze_deg > 0.0) return params.blaze_deg;
+    return std::atan(params.depth_um / params.period_um) * 180.0 / kPi;
+}
+
+double GratingDepthUm(const GratingParams& params) {
+    CheckGrating(params);
+    if (params.profile == GratingProfile::kBlazed && params.blaze_deg > 0.0) {
+        return params.period_um * std::tan(DegToRad(params.blaze_deg));
+    }
+    return params.depth_um;
+}
+
+// A 1D grating: the profile of GratingPeriod repeated over whole periods
+// along x and extruded along y.
+Mesh GenerateGrating(const GratingParams& params) {
+    constexpr std::string_view kind = kGratingKind;
+    CheckGrating(params);
+    const double depth = GratingDepthUm(params);
+    const Periods px =
+        WholePeriods(kind, "period_um", params.period_um, "size width_um", params.size.width_um);
+    const double height = params.size.height_um;
+    const std::vector<std::array<double, 2>> period = GratingPeriod(params, depth);
+    const double res = params.resolution_um;
+    const double cell = res / kSqrt2;  // a cell's diagonal is within res
+    if (res > 0.0) {
+        double length = 0.0;
+        for (std::size_t k = 0; k + 1 < period.size(); ++k) {
+            length += std::hypot(period[k + 1][0] - period[k][0], period[k + 1][1] - period[k][1]);
+        }
+        CheckVertexBudget(kind,
+                          (px.count * (length / cell + static_cast<double>(period.size()))) *
+                              (height / cell + params.rows + 2.0),
+                          res);
+    } else {
+        CheckVertexBudget(kind, px.count * static_cast<double>(period.size()) * (params.rows + 1.0),
+                          res);
+    }
+
+    // The whole profile, each segment split to the resolution.
+    std::vector<std::array<double, 2>> profile{period.front()};
+    for (int k = 0; k < px.count; ++k) {
+        const double shift = k * params.period_um;
+        for (std::size_t s = 0; s + 1 < period.size(); ++s) {
+            const std::array<double, 2> c0{shift + period[s][0], period[s][1]};
+            std::array<double, 2> c1{shift + period[s + 1][0], period[s + 1][1]};
+            if (k + 1 == px.count && s + 2 == period.size()) c1[0] = px.length_um;
+            const int n = res > 0.0 ? CellCount(std::hypot(c1[0] - c0[0], c1[1] - c0[1]), cell) : 1;
+            for (int i = 1; i < n; ++i) {
+                const double t = static_cast<double>(i) / n;
+                profile.push_back({c0[0] + t * (c1[0] - c0[0]), c0[1] + t * (c1[1] - c0[1])});
+            }
+            profile.push_back(c1);
+        }
+    }
+    const int ny = std::max(params.rows, res > 0.0 ? CellCount(height, cell) : 1);
+
+    std::string source = fmt::format("grating(profile={}, period={}um, depth={}um",
+                                     ToString(params.profile), Num(params.period_um), Num(depth));
+    if (params.profile == GratingProfile::kSinusoidal) {
+        source += fmt::format(", chords={}", params.chords_per_period);
+    } else if (params.profile == GratingProfile::kBinary) {
+        source += fmt::format(", duty={}", Num(params.duty));
+    } else {
+        source += fmt::format(", blaze={}deg", Num(GratingBlazeDeg(params)));
+    }
+    source += fmt::format(", size={}, rows={}", SizeText(px.length_um, height), ny);
+    if (res > 0.0) source += fmt::format(", res={}um", Num(res));
+    source += ")" + RoundingNote(params.size, px.length_um, height);
+
+    Mesh mesh = MakeMesh(px.length_um, height, std::move(source));
+    const int n_profile = static_cast<int>(profile.size()) - 1;
+    // Grid axis 0 along the profile, axis 1 along y: normal ∝ (dx, 0, dz) ×
+    // (0, dy, 0) = (−dz, 0, dx) dy, up on faces, towards −x on rising walls.
+    AppendGrid(mesh, n_profile, ny, [&](int i, int j) {
+        const auto& xz = profile[static_cast<std::size_t>(i)];
+        return ToVec3f(xz[0], j == ny ? height : height * j / ny, xz[1]);
+    });
+    return mesh;
+}
+
 std::string_view ToString(ProceduralKind kind) {
     switch (kind) {
         case ProceduralKind::kFlat:
@@ -921,6 +1096,8 @@ std::string_view ToString(ProceduralKind kind) {
             return "overhang";
         case ProceduralKind::kAxicon:
             return "axicon";
+        case ProceduralKind::kGrating:
+            return "grating";
     }
     return "unknown";
 }
@@ -928,12 +1105,13 @@ std::string_view ToString(ProceduralKind kind) {
 ProceduralKind ParseProceduralKind(std::string_view name) {
     for (ProceduralKind k :
          {ProceduralKind::kFlat, ProceduralKind::kRidged, ProceduralKind::kSinusoid,
-          ProceduralKind::kHemispheres, ProceduralKind::kOverhang, ProceduralKind::kAxicon}) {
+          ProceduralKind::kHemispheres, ProceduralKind::kOverhang, ProceduralKind::kAxicon,
+          ProceduralKind::kGrating}) {
         if (name == ToString(k)) return k;
     }
     throw InvalidArgument(fmt::format(
         "unknown procedural microgeometry '{}': allowed flat, ridged, sinusoid, hemispheres, "
-        "overhang, axicon",
+        "overhang, axicon, grating",
         name));
 }
 
@@ -947,7 +1125,8 @@ static_assert(kAlternativeIs<ProceduralKind::kFlat, FlatParams> &&
               kAlternativeIs<ProceduralKind::kSinusoid, SinusoidParams> &&
               kAlternativeIs<ProceduralKind::kHemispheres, HemispheresParams> &&
               kAlternativeIs<ProceduralKind::kOverhang, OverhangParams> &&
-              kAlternativeIs<ProceduralKind::kAxicon, AxiconParams>);
+              kAlternativeIs<ProceduralKind::kAxicon, AxiconParams> &&
+              kAlternativeIs<ProceduralKind::kGrating, GratingParams>);
 
 ProceduralKind KindOf(const ProceduralParams& params) {
     return static_cast<ProceduralKind>(params.index());
@@ -967,6 +1146,8 @@ ProceduralParams DefaultProceduralParams(ProceduralKind kind) {
             return OverhangParams{};
         case ProceduralKind::kAxicon:
             return AxiconParams{};
+        case ProceduralKind::kGrating:
+            return GratingParams{};
     }
     throw InvalidArgument("unknown procedural microgeometry kind");
 }
@@ -979,6 +1160,7 @@ struct GenerateVisitor {
     Mesh operator()(const HemispheresParams& p) const { return GenerateHemispheres(p); }
     Mesh operator()(const OverhangParams& p) const { return GenerateOverhang(p); }
     Mesh operator()(const AxiconParams& p) const { return GenerateAxicon(p); }
+    Mesh operator()(const GratingParams& p) const { return GenerateGrating(p); }
 };
 }  // namespace
 

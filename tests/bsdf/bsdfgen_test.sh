@@ -79,6 +79,10 @@ expect_invalid "unknown material" --generate flat --material glass:1.5
 expect_invalid "--coherence" --generate flat --mode WM --coherence lots
 expect_invalid "FROM:TO:N" --generate flat --mode WS --wavelengths 400:700
 expect_invalid "unknown parameter 'radius'" --generate flat:radius=2
+expect_invalid "give depth or blaze, not both" --generate grating:profile=blazed,depth=0.1,blaze=10
+expect_invalid "profile 'square' is unknown" --generate grating:profile=square
+expect_invalid "chords = 2.5 is not a whole number" --generate grating:chords=2.5
+expect_invalid "duty = 1.5 is out of range" --generate grating:profile=binary,duty=1.5
 expect_invalid "does not tile" --geometry "$work/square.obj" --boundary periodic
 expect_invalid "orientation" --geometry "$work/flipped.obj"
 # An output that cannot be written is reported (exit 3) before any tracing.

@@ -36,4 +36,20 @@ grep -q "not tileable" "$work/loop.err" || fail "output not reported as not tile
 [[ "$(tileable "$work/tile.stl")" == "unknown (the file does not record it)" ]] ||
     fail "tile.stl: '$(tileable "$work/tile.stl")'"
 [[ "$(json_tileable "$work/tile.stl")" == "null" ]] || fail "tile.stl --json"
+# A grating: tileable, its source in the log; --blaze and --depth exclude each other.
+"$tool" generate grating --profile binary --period 4 --depth 0.125 --duty 0.25 --size 12x4 \
+    -o "$work/grating.ply" 2>"$work/grating.err"
+grep -q "grating(profile=binary, period=4um, depth=0.125um, duty=0.25" "$work/grating.err" ||
+    fail "grating: $(cat "$work/grating.err")"
+[[ "$(tileable "$work/grating.ply")" == "yes" ]] || fail "grating.ply: '$(tileable "$work/grating.ply")'"
+"$tool" generate grating --help | grep -q -- "--chords.*24" || fail "grating --help lacks defaults"
+set +e
+"$tool" generate grating --profile blazed --blaze 10 --depth 1 -o "$work/blazed.ply" 2>"$work/blazed.err"
+rc=$?
+"$tool" generate grating --profile square -o "$work/square.ply" 2>"$work/square.err"
+rc_square=$?
+set -e
+[[ $rc -ne 0 ]] && grep -q "excludes" "$work/blazed.err" || fail "--blaze with --depth: $(cat "$work/blazed.err")"
+[[ $rc_square -eq 1 ]] && grep -q "profile 'square' is unknown" "$work/square.err" ||
+    fail "--profile square: $(cat "$work/square.err")"
 echo "app_test: ok"

@@ -428,6 +428,160 @@ TEST(ProceduralSinusoid, ZeroAmplitudeIsFlat) {
     ExpectCleanMesh(m, 10.0 / 32.0);
 }
 
+// --- grating ----------------------------------------------------------------
+
+// The profile z(x) of an extruded grating at x: the height of the non-vertical
+// triangle whose x-range holds x (every vertex row repeats the profile).
+double ProfileHeight(const Mesh& m, double x) {
+    for (const Triangle& t : m.triangles) {
+        const V3 a = D(m.positions[t[0]]), b = D(m.positions[t[1]]), c = D(m.positions[t[2]]);
+        const double lo = std::min({a.x, b.x, c.x}), hi = std::max({a.x, b.x, c.x});
+        if (x < lo || x > hi || hi - lo < 1e-9) continue;
+        // The face is planar and constant along y: interpolate along x.
+        std::array<V3, 3> v{a, b, c};
+        std::sort(v.begin(), v.end(), [](const V3& p, const V3& q) { return p.x < q.x; });
+        const V3& p = v.front();
+        const V3& q = v.back();
+        return p.z + (q.z - p.z) * (x - p.x) / (q.x - p.x);
+    }
+    return std::nan("");
+}
+
+// x positions of the vertical walls (pairs of profile vertices sharing x).
+std::vector<double> WallPositions(const Mesh& m) {
+    std::set<double> walls;
+    for (const Triangle& t : m.triangles) {
+        if (std::abs(FaceNormal(m, t).z) < 1e-9)
+            walls.insert(std::round(m.positions[t[0]].x * 1e4) / 1e4);
+    }
+    return {walls.begin(), walls.end()};
+}
+
+TEST(ProceduralGrating, SinusoidalProfileHeightsAndPeriod) {
+    GratingParams p;  // sinusoidal, Λ = 4 µm, d = 0.125 µm, 24 chords
+    p.size = {20.0, 6.0};
+    const Mesh m = GenerateGrating(p);
+    ExpectCleanMesh(m, 0.0);
+    ExpectPeriodic(m);
+    EXPECT_EQ(m.triangle_count(), 2u * 24u * 5u);  // one row
+    EXPECT_DOUBLE_EQ(m.tiling.tile.width(), 20.0);
+    EXPECT_DOUBLE_EQ(m.tiling.tile.height(), 6.0);
+    EXPECT_NE(m.source.find("grating(profile=sinusoidal, period=4um, depth=0.125um, chords=24"),
+              std::string::npos)
+        << m.source;
+    // Vertices lie on z = d/2 (1 − cos 2πx/Λ); troughs at kΛ, crests at (k+½)Λ.
+    for (const Vec3f& v : m.positions) {
+        EXPECT_NEAR(v.z, 0.0625 * (1.0 - std::cos(2.0 * kPi * v.x / 4.0)), 1e-6) << v.x;
+    }
+    for (int k = 0; k < 5; ++k) {
+        EXPECT_NEAR(ProfileHeight(m, 4.0 * k + 2.0), 0.125, 1e-6);
+        EXPECT_NEAR(ProfileHeight(m, 4.0 * k + 1e-4), 0.0, 1e-5);
+    }
+    // Between vertices the polyline lies below the cosine by at most the sagitta.
+    const double x = 1.0 / 6.0 * 0.5;  // mid-chord of the first chord
+    EXPECT_NEAR(ProfileHeight(m, x), 0.5 * 0.0625 * (1.0 - std::cos(2.0 * kPi / 24.0)), 1e-7);
+    EXPECT_TRUE(WallPositions(m).empty());
+    for (const Triangle& t : m.triangles) EXPECT_NEAR(FaceNormal(m, t).y, 0.0, 1e-6);
+}
+
+TEST(ProceduralGrating, BinaryWallsStandAtTheDutyCycle) {
+    GratingParams p;
+    p.profile = GratingProfile::kBinary;
+    p.period_um = 4.0;
+    p.depth_um = 0.125;
+    p.duty = 0.25;
+    p.size = {12.0, 3.0};
+    p.rows = 3;
+    const Mesh m = GenerateGrating(p);
+    ExpectCleanMesh(m, 0.0);
+    ExpectPeriodic(m);
+    // Lands of width duty·Λ = 1 µm centred at (k+½)Λ: walls at 1.5 and 2.5 (+4k).
+    const std::vector<double> walls = WallPositions(m);
+    ASSERT_EQ(walls.size(), 6u);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(walls[2 * k], 4.0 * k + 1.5, 1e-5);
+        EXPECT_NEAR(walls[2 * k + 1], 4.0 * k + 2.5, 1e-5);
+        EXPECT_NEAR(ProfileHeight(m, 4.0 * k + 2.0), 0.125, 1e-7);  // land
+        EXPECT_NEAR(ProfileHeight(m, 4.0 * k + 0.5), 0.0, 1e-7);    // groove
+        EXPECT_NEAR(ProfileHeight(m, 4.0 * k + 3.5), 0.0, 1e-7);
+    }
+    int rising = 0, falling = 0;
+    for (const Triangle& t : m.triangles) {
+        const V3 n = FaceNormal(m, t);
+        if (std::abs(n.z) < 1e-9) {
+            (n.x < 0.0 ? rising : falling) += 1;  // a rising wall faces −x
+            EXPECT_NEAR(std::abs(n.x), 1.0, 1e-9);
+        } else {
+            EXPECT_NEAR(n.z, 1.0, 1e-9);  // flat lands and grooves, facing up
+        }
+    }
+    EXPECT_EQ(rising, 2 * 3 * 3);  // 3 periods × 3 rows × 2 triangles
+    EXPECT_EQ(falling, 2 * 3 * 3);
+    EXPECT_NE(m.source.find("duty=0.25"), std::string::npos) << m.source;
+}
+
+TEST(ProceduralGrating, BlazedFacetsHaveTheBlazeAngle) {
+    GratingParams p;
+    p.profile = GratingProfile::kBlazed;
+    p.period_um = 2.0;
+    p.blaze_deg = 10.0;
+    p.size = {10.0, 4.0};
+    p.resolution_um = 0.5;
+    const double depth = 2.0 * std::tan(10.0 * kPi / 180.0);
+    EXPECT_NEAR(GratingDepthUm(p), depth, 1e-12);
+    EXPECT_DOUBLE_EQ(GratingBlazeDeg(p), 10.0);
+    const Mesh m = GenerateGrating(p);
+    ExpectCleanMesh(m, p.resolution_um);
+    ExpectPeriodic(m);
+    EXPECT_NEAR(MaxZ(m), depth, 1e-6);
+    int facets = 0, walls = 0;
+    for (const Triangle& t : m.triangles) {
+        const V3 n = FaceNormal(m, t);
+        EXPECT_NEAR(n.y, 0.0, 1e-6);
+        if (n.z > 0.1) {
+            ++facets;  // rising towards +x at θb
+            EXPECT_NEAR(std::acos(n.z) * 180.0 / kPi, 10.0, 1e-4);
+            EXPECT_LT(n.x, 0.0);
+        } else {
+            ++walls;  // vertical back walls facing +x
+            EXPECT_NEAR(n.x, 1.0, 1e-6);
+        }
+    }
+    EXPECT_GT(facets, 0);
+    EXPECT_GT(walls, 0);
+    const std::vector<double> at = WallPositions(m);
+    ASSERT_EQ(at.size(), 5u);
+    for (int k = 0; k < 5; ++k) EXPECT_NEAR(at[static_cast<std::size_t>(k)], 2.0 * k + 1.0, 1e-5);
+    EXPECT_NEAR(ProfileHeight(m, 0.0), 0.5 * depth, 1e-6);  // the border cuts a facet mid-height
+    // The angle follows from the depth when no blaze angle is given.
+    p.blaze_deg = 0.0;
+    p.depth_um = 0.5;
+    EXPECT_NEAR(GratingBlazeDeg(p), std::atan(0.25) * 180.0 / kPi, 1e-12);
+    EXPECT_NEAR(MaxZ(GenerateGrating(p)), 0.5, 1e-6);
+}
+
+TEST(ProceduralGrating, SizeIsRoundedToWholePeriodsAndSaysSo) {
+    GratingParams p;
+    p.size = {43.0, 7.0};
+    const Mesh m = GenerateGrating(p);
+    EXPECT_DOUBLE_EQ(m.tiling.tile.width(), 44.0);  // 10.75 periods -> 11
+    EXPECT_DOUBLE_EQ(m.tiling.tile.height(), 7.0);  // along the grooves: any length
+    EXPECT_NE(m.source.find("rounded from 43x7um"), std::string::npos) << m.source;
+    ExpectPeriodic(m);
+    p.size = {44.0, 7.0};
+    EXPECT_EQ(GenerateGrating(p).source.find("rounded"), std::string::npos);
+    // The resolution splits rows and chords without moving the profile.
+    p.resolution_um = 0.3;
+    const Mesh fine = GenerateGrating(p);
+    ExpectCleanMesh(fine, 0.3);
+    for (const Vec3f& v : fine.positions) {
+        const double phase = std::fmod(v.x, 4.0 / 24.0) / (4.0 / 24.0);
+        if (phase < 1e-3 || phase > 1.0 - 1e-3) {
+            EXPECT_NEAR(v.z, 0.0625 * (1.0 - std::cos(2.0 * kPi * v.x / 4.0)), 1e-6);
+        }
+    }
+}
+
 // --- caps -------------------------------------------------------------------
 
 // Checks that every vertex above the plane lies on the ellipsoid of its cap
@@ -633,6 +787,57 @@ TEST(ProceduralParameters, OutOfRangeValuesAreRejectedByName) {
     ExpectRejected(
         GenerateAxicon, [](auto& p) { p.spacing_x_um = 4.0; },
         "spacing_x_um = 4 um is a period larger than the patch (size width_um = 3 um)");
+
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.period_um = 0.0; }, "period_um = 0");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.period_um = 50.0; },
+        "period_um = 50 um is a period larger than the patch (size width_um = 40 um)");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.depth_um = -0.1; }, "depth_um = -0.1");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.depth_um = 0.0; }, "depth_um = 0 is out of range");
+    ExpectRejected(
+        GenerateGrating,
+        [](auto& p) {
+            p.profile = GratingProfile::kBinary;
+            p.duty = 1.0;
+        },
+        "duty = 1 is out of range: allowed (0, 1)");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.duty = 0.0; }, "duty = 0");
+    ExpectRejected(
+        GenerateGrating,
+        [](auto& p) {
+            p.profile = GratingProfile::kBlazed;
+            p.blaze_deg = 90.0;
+        },
+        "blaze_deg = 90 is out of range: allowed (0, 90)");
+    ExpectRejected(
+        GenerateGrating,
+        [](auto& p) {
+            p.profile = GratingProfile::kBlazed;
+            p.blaze_deg = -5.0;
+        },
+        "blaze_deg = -5");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.blaze_deg = 10.0; },
+        "blaze_deg = 10 applies to profile blazed only (profile is sinusoidal)");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.chords_per_period = 5; },
+        "chords_per_period = 5 is out of range: allowed even numbers >= 4");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.chords_per_period = 2; }, "chords_per_period = 2");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.rows = 0; }, "rows = 0 is out of range: allowed >= 1");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.size.height_um = 0.0; }, "size height_um = 0");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.resolution_um = 1e-4; }, "vertices");
+    ExpectRejected(
+        GenerateGrating, [](auto& p) { p.profile = static_cast<GratingProfile>(9); }, "profile");
+    ExpectInvalid([] { ParseGratingProfile("square"); },
+                  "profile 'square' is unknown: allowed sinusoidal, binary, blazed");
 }
 
 // --- generic entry point ----------------------------------------------------
@@ -640,7 +845,8 @@ TEST(ProceduralParameters, OutOfRangeValuesAreRejectedByName) {
 TEST(ProceduralGeneric, KindsRoundTripAndDispatch) {
     for (ProceduralKind k :
          {ProceduralKind::kFlat, ProceduralKind::kRidged, ProceduralKind::kSinusoid,
-          ProceduralKind::kHemispheres, ProceduralKind::kOverhang, ProceduralKind::kAxicon}) {
+          ProceduralKind::kHemispheres, ProceduralKind::kOverhang, ProceduralKind::kAxicon,
+          ProceduralKind::kGrating}) {
         EXPECT_EQ(ParseProceduralKind(ToString(k)), k);
         const ProceduralParams params = DefaultProceduralParams(k);
         EXPECT_EQ(KindOf(params), k);
@@ -650,6 +856,10 @@ TEST(ProceduralGeneric, KindsRoundTripAndDispatch) {
     }
     EXPECT_EQ(Generate(SinusoidParams{}).positions.size(),
               GenerateSinusoid(SinusoidParams{}).positions.size());
+    for (GratingProfile p :
+         {GratingProfile::kSinusoidal, GratingProfile::kBinary, GratingProfile::kBlazed}) {
+        EXPECT_EQ(ParseGratingProfile(ToString(p)), p);
+    }
     ExpectInvalid([] { ParseProceduralKind("bumps"); },
                   "unknown procedural microgeometry 'bumps': allowed flat, ridged");
 }
