@@ -491,7 +491,12 @@ void RunAnalysis(const RunArgs& a, const std::string& command_line) {
             {"coherence_length_um", r.coherence_length_um},
             {"patch_um", r.patch_um},
             {"periodic", r.periodic},
-            {"order_spacing", r.order_spacing}});
+            {"order_spacing", r.order_spacing},
+            {"grating",
+             {{"period_um", r.grating_period_um},
+              {"amplitude_um", r.grating_amplitude_um},
+              {"line_fraction", r.grating_line_fraction},
+              {"order_spacing", r.grating_order_spacing}}}});
         return;
     }
     std::cout << fmt::format("{}: {}\nrecommended mode: {}\n", mesh.source, material.Describe(),
@@ -505,6 +510,13 @@ void RunAnalysis(const RunArgs& a, const std::string& command_line) {
         r.wavelength_min_nm, r.wavelength_max_nm, r.sq_um, r.feature_um, r.feature_wavelengths,
         r.rayleigh_g, r.kirchhoff, r.multiple_weight, r.coherence_length_um, r.patch_um,
         r.periodic ? " (periodic)" : " (open)");
+    if (r.grating_period_um > 0.0) {
+        std::cout << fmt::format(
+            "grating: period {:.4g} um, amplitude {:.3g} um, {:.0f} % of the height variance in "
+            "its line and harmonics, orders {:.3g} apart in direction cosine\n",
+            r.grating_period_um, r.grating_amplitude_um, 100.0 * r.grating_line_fraction,
+            r.grating_order_spacing);
+    }
 }
 
 bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {

@@ -36,6 +36,7 @@ struct D3 {
 };
 D3 ToD3(const Vec3f& v) { return {v.x, v.y, v.z}; }
 D3 operator-(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+D3 operator*(const D3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
 D3 Cross(const D3& a, const D3& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
@@ -557,15 +558,21 @@ double SmallestFeatureFromCurvature(const Mesh& mesh, double quantile) {
                 if (Dot(na, na) == 0.0 || Dot(nb, nb) == 0.0) continue;
                 const double angle = std::atan2(Norm(Cross(na, nb)), Dot(na, nb));
                 if (angle <= 1e-6) continue;
-                const double length = Norm(ToD3(mesh.positions[b]) - ToD3(mesh.positions[a]));
-                if (length == 0.0) continue;
+                // The chord along the direction the normal turns in: on a
+                // cylinder an edge slanted across the axis turns the normal as
+                // much as its projection across the axis, not as its length.
+                const D3 turn = nb * (1.0 / Norm(nb)) - na * (1.0 / Norm(na));
+                const double chord =
+                    std::abs(Dot(ToD3(mesh.positions[b]) - ToD3(mesh.positions[a]), turn)) /
+                    Norm(turn);
+                if (!(chord > 0.0)) continue;
                 // Chord between two points whose normals differ by `angle` on a
-                // circle of radius R: length = 2R·sin(angle/2).
-                const double radius = length / (2.0 * std::sin(0.5 * angle));
+                // circle of radius R: chord = 2R·sin(angle/2).
+                const double radius = chord / (2.0 * std::sin(0.5 * angle));
                 const double bin = (std::log10(radius) - kLogMin) * kBinsPerDecade;
                 const auto index = static_cast<std::size_t>(
                     std::clamp(bin, 0.0, static_cast<double>(kBins) - 1.0));
-                acc.weight[index] += length;
+                acc.weight[index] += chord;
             }
         });
     const double total = std::accumulate(histogram.weight.begin(), histogram.weight.end(), 0.0);

@@ -133,3 +133,99 @@ TEST(Analyze, AutoModeRecordsItsChoice) {
     EXPECT_NE(t.metadata.notes.find("auto chose GS"), std::string::npos) << t.metadata.notes;
     EXPECT_NEAR(t.slices.at(0).energy.reflected_direct, 0.5, 1e-6);
 }
+
+namespace {
+
+// An open (not tileable) patch of a 1D grating along x: the periodic
+// structure is inside the patch, not in its tiling.
+mg::Mesh OpenGrating(mg::GratingParams p) {
+    mg::Mesh m = mg::GenerateGrating(p);
+    m.tiling.periodic = false;
+    return m;
+}
+
+// The sinusoidal mirror grating of issue 13: period 5.25 µm (10.5 λ at
+// 500 nm), amplitude 0.096 µm, 52.5 µm open patch, 3 200 triangles.
+mg::GratingParams SinusoidalGrating() {
+    mg::GratingParams p;
+    p.profile = mg::GratingProfile::kSinusoidal;
+    p.period_um = 5.25;
+    p.depth_um = 2 * 0.096;
+    p.chords_per_period = 32;
+    p.rows = 5;
+    p.size = {52.5, 52.5};
+    return p;
+}
+
+}  // namespace
+
+// Rayleigh g ≈ 3.3 (at 30°) and features of ~30 wavelengths: rough and large, which
+// once gave GS, whose smooth lobe misses the grating's orders. They lie
+// λ/Λ = 0.144 apart (at 755 nm), 18 bins at 256²: the spectrum's line makes
+// it WS.
+TEST(Analyze, OpenSinusoidalGratingNeedsWaveOptics) {
+    const mg::Mesh mesh = OpenGrating(SinusoidalGrating());
+    ASSERT_EQ(mesh.triangle_count(), 3200u);
+    bs::SimulationOptions o = Options();
+    o.grid = bs::OutgoingGrid{256, 256};
+    const auto a = bs::AnalyzeModel(mesh, bs::Material::Mirror(1.0), o);
+    EXPECT_FALSE(a.periodic);
+    EXPECT_GT(a.rayleigh_g, 2.0);
+    EXPECT_NEAR(a.grating_period_um, 5.25, 1e-6);
+    EXPECT_NEAR(a.grating_amplitude_um, 0.096, 0.05 * 0.096);
+    EXPECT_GT(a.grating_line_fraction, 0.9);
+    EXPECT_NEAR(a.grating_order_spacing, a.wavelength_max_nm * 1e-3 / 5.25, 1e-9);
+    EXPECT_EQ(a.recommended, bs::Mode::kWS);
+    EXPECT_TRUE(Mentions(a.reasons, "grating of period 5.25 um")) << a.reasons.front();
+    EXPECT_TRUE(Mentions(a.reasons, "18 bins")) << a.reasons.front();
+    // The curvature follows the profile across the grooves (the crests'
+    // diameter 2/(A k²) = 14.5 µm, the median some 60 % more), not the long
+    // edges slanted along them (once 1.95e3 µm).
+    EXPECT_GT(a.feature_um, 14.0);
+    EXPECT_LT(a.feature_um, 30.0) << a.feature_um;
+}
+
+TEST(Analyze, OpenBinaryGratingIsFoundInTheSpectrum) {
+    mg::GratingParams p;
+    p.profile = mg::GratingProfile::kBinary;
+    p.period_um = 4.0;
+    p.depth_um = 0.125;
+    p.duty = 0.3;
+    p.size = {40.0, 40.0};
+    const auto a = bs::AnalyzeModel(OpenGrating(p), bs::Material::Mirror(1.0), Options(), false);
+    EXPECT_NEAR(a.grating_period_um, 4.0, 1e-6);
+    EXPECT_GT(a.grating_line_fraction, 0.9);  // the fundamental holds 0.67, harmonics the rest
+    EXPECT_TRUE(Mentions(a.reasons, "grating of period 4 um"));
+    EXPECT_NE(a.recommended, bs::Mode::kGS);
+}
+
+// Not every spectrum has a dominant line: a Gaussian rough patch's power is
+// spread over many frequencies.
+TEST(Analyze, RoughPatchIsNoGrating) {
+    mg::Mesh rough = microscatter::test::RoughTile(40.0, 0.3, 2.0, 256, 7, 160);
+    rough.tiling.periodic = false;
+    const auto a = bs::AnalyzeModel(rough, bs::Material::Mirror(1.0), Options(), false);
+    EXPECT_EQ(a.grating_period_um, 0.0) << a.grating_line_fraction;
+    EXPECT_LT(a.grating_line_fraction, 0.4);
+    EXPECT_FALSE(Mentions(a.reasons, "grating"));
+}
+
+// The line must be resolved by the coherence window and modulate the phase.
+TEST(Analyze, GratingNeedsAResolvedLineAndAPhaseModulation) {
+    // σ = 1 µm: lines 1/(2π σ) = 0.16 /µm wide; 1/5.25 µm = 0.19 /µm is within 3 widths.
+    bs::SimulationOptions narrow = Options();
+    narrow.wave.coherence_sigma_um = 1.0;
+    const auto unresolved = bs::AnalyzeModel(OpenGrating(SinusoidalGrating()),
+                                             bs::Material::Mirror(1.0), narrow, false);
+    EXPECT_EQ(unresolved.grating_period_um, 0.0);
+    EXPECT_FALSE(Mentions(unresolved.reasons, "grating"));
+    // 2 nm: 2kA = 0.03 rad, first orders of 2e-4: found, but no reason for
+    // wave optics of its own (the Rayleigh criterion still asks for it).
+    mg::GratingParams shallow = SinusoidalGrating();
+    shallow.depth_um = 0.004;
+    const auto faint =
+        bs::AnalyzeModel(OpenGrating(shallow), bs::Material::Mirror(1.0), Options(), false);
+    EXPECT_NEAR(faint.grating_period_um, 5.25, 1e-6);
+    EXPECT_FALSE(Mentions(faint.reasons, "grating"));
+    EXPECT_TRUE(Mentions(faint.reasons, "Rayleigh"));
+}

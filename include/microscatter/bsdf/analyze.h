@@ -43,6 +43,20 @@ struct ModelAnalysis {
     // its orders lie λ/P apart in direction cosine (longest wavelength,
     // larger side); 0 when open or the window is narrower than the tile.
     double order_spacing = 0.0;
+    // A grating inside the patch, open or periodic: the strongest line of the
+    // top surface's height spectrum (Hann-windowed for an open patch) at a
+    // frequency the coherence window resolves (at least 3 line widths from
+    // the zero order: 1/(2π σ), or 1/patch without a window), when the line
+    // and its harmonics hold at least 40 % of the height variance and its peak
+    // stands 100 times above the ring of the spectrum around it. The period
+    // is 0 when no line qualifies; the fraction is reported either way.
+    double grating_period_um = 0.0;
+    double grating_amplitude_um = 0.0;   // of the fundamental sinusoid
+    double grating_line_fraction = 0.0;  // of the height variance in its line and harmonics
+    // λ/period in direction cosine at the longest wavelength (0: no grating).
+    // Resolved orders (more than half a bin apart) with a phase modulation
+    // 2kA of at least 0.1 rad ask for wave optics.
+    double grating_order_spacing = 0.0;
 };
 
 // Analyses mesh and material for options' incident directions, wavelengths

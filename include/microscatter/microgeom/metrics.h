@@ -117,10 +117,13 @@ HeightfieldReport CheckHeightfield(const Mesh& mesh);
 // Smallest feature size
 
 // From curvature: every edge (a, b) gives a local radius of curvature
-// R = |p_b − p_a| / (2·sin(θ/2)), θ = angle(n_a, n_b), with n the
-// angle-weighted vertex normals (exact for two points on a circle and their
-// normals). Among the edges that turn at all (θ > 1e-6 rad), `quantile` (in
-// (0, 1)) of the edge length has a radius ≤ R_q; the smallest feature is
+// R = c / (2·sin(θ/2)), θ = angle(n_a, n_b), with n the angle-weighted vertex
+// normals and c = |(p_b − p_a)·t̂| the chord along the direction t̂ ∝ n_b − n_a
+// the normal turns in (exact for two points on a circle and their normals, and
+// for any edge of a cylinder: an edge slanted across a 1D profile's grooves
+// turns the normal only as much as its projection across them). Among the
+// edges that turn at all (θ > 1e-6 rad), `quantile` (in (0, 1)) of the chord
+// length c has a radius ≤ R_q; the smallest feature is
 // 2·R_q (a sphere of radius r gives its diameter 2r; z = A·sin(kx) gives
 // about 2/(A k²), the diameter of curvature at its crests, a few per cent
 // more because the quantile lies above the minimum). Small R means the
