@@ -758,6 +758,18 @@ int main(int argc, char** argv) {
                     bs::BoundaryName(m.boundary), table.grid.width, table.grid.height, m.seed,
                     m.backend, bs::NormalisationName(m.normalisation),
                     fmt::join(table.wavelengths_nm, ", "), m.achromatic ? " (achromatic)" : "");
+                // The run's choices and their predicted and measured cost and
+                // error (the wave-optics integrator among them).
+                if (!m.notes.empty()) {
+                    std::cout << "notes:\n";
+                    std::size_t begin = 0;
+                    while (begin <= m.notes.size()) {
+                        std::size_t end = m.notes.find('\n', begin);
+                        if (end == std::string::npos) end = m.notes.size();
+                        std::cout << "  " << m.notes.substr(begin, end - begin) << "\n";
+                        begin = end + 1;
+                    }
+                }
                 PrintSliceTable(table);
             }
         } else if (demo->parsed()) {

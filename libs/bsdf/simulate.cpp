@@ -246,8 +246,8 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
         notes.push_back(fmt::format(
             "wave optics: integrator orders (each lattice order once per wavelength and side, "
             "Chebyshev nodes in q_z within {:.2g} of each order's sum of |a|, visibility toward "
-            "the order), {}x{} directions per bin, on the host; {}",
-            plan.node_tolerance, plan.subsamples, plan.subsamples, predicted));
+            "each bin's centre as the facet integral's), {}x{} directions per bin, on {}; {}",
+            plan.node_tolerance, plan.subsamples, plan.subsamples, sums_on, predicted));
     } else {
         notes.push_back(fmt::format(
             "wave optics: integrator mc, {} samples per bin (|I|^2 without its noise floor, "

@@ -1625,6 +1625,16 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
                                         flags.data() + std::size_t(ref) * n_facets;
                                     std::size_t offset = SIZE_MAX;
                                     for (std::size_t f = 0; f < n_facets; ++f) {
+                                        // Eight flags at a time where they agree.
+                                        if ((f & 7) == 0 && f + 8 <= n_facets) {
+                                            std::uint64_t x, y;
+                                            std::memcpy(&x, mine + f, 8);
+                                            std::memcpy(&y, theirs + f, 8);
+                                            if (x == y) {
+                                                f += 7;
+                                                continue;
+                                            }
+                                        }
                                         if (mine[f] == theirs[f]) continue;
                                         if (offset == SIZE_MAX) {
                                             offset = corr.size();

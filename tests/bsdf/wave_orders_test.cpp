@@ -9,14 +9,15 @@
 // recognised and integrated over one cell (exact), and auto picks orders.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <vector>
 
 #include "microscatter/bsdf/simulate.h"
 #include "microscatter/bsdf/wave.h"
+#include "microscatter/core/error.h"
 #include "microscatter/microgeom/mesh.h"
+#include "microscatter/microgeom/procedural.h"
 #include "test_meshes.h"
 
 namespace bs = microscatter::bsdf;
@@ -83,38 +84,126 @@ Comparison Compare(const mg::Mesh& mesh, const bs::Material& material, bs::Simul
 
 }  // namespace
 
+// One period of a sinusoidal profile (24 chords), `periods` times, as a
+// periodic tile of one row along y.
+mg::Mesh SinusoidTile(double period, double amplitude, int periods, double x0 = 0.0) {
+    std::vector<std::pair<double, double>> xz;
+    for (int i = 0; i <= 24 * periods; ++i) {
+        const double x = x0 + period * i / 24;
+        xz.push_back({x, amplitude * std::sin(2 * kPi * x / period)});
+    }
+    mg::Mesh grating = microscatter::test::Profile(xz, period, 1);
+    grating.tiling.periodic = true;
+    return grating;
+}
+
+// The predicted error bound (0.25 of the target) holds, far below it in
+// practice (the Chebyshev bound is a worst case): a gentle grating (no
+// masking) and a steep one (slopes to 43°: masking toward the grazing
+// orders, so the per-bin visibility corrections count) at three angles.
+// Breaking the interpolation (one node) or the corrections fails it.
 TEST(WaveOrders, SinusoidalGratingMatchesTheFacetIntegral) {
-    const double period = 2.0;
     for (double amplitude : {0.05, 0.3}) {
-        std::vector<std::pair<double, double>> xz;
-        for (int i = 0; i <= 24; ++i) {
-            const double x = period * i / 24;
-            xz.push_back({x, amplitude * std::sin(2 * kPi * x / period)});
-        }
-        mg::Mesh grating = microscatter::test::Profile(xz, period, 1);
-        grating.tiling.periodic = true;
+        const mg::Mesh grating = SinusoidTile(2.0, amplitude, 1);
         for (double theta : {0.0, 30.0, 60.0}) {
-            const Comparison c =
-                Compare(grating, bs::Material::Mirror(1.0),
-                        Options(theta, 2.0, 33, {500.0}, bs::WaveIntegrator::kOrders));
-            std::printf("amp %.2f theta %.0f: rel L2 %.3g bright %.3g dE %.3g\n", amplitude, theta,
-                        c.relative_l2, c.worst_bright, c.energy_difference);
-            EXPECT_LT(c.relative_l2, 1e-3) << amplitude << " " << theta;
-            if (getenv("DBG")) {
-                const auto& a = c.orders.slices[0];
-                const auto& b = c.facet.slices[0];
-                std::vector<std::pair<double, std::size_t>> d;
-                for (std::size_t bin = 0; bin < b.direct.size(); ++bin) {
-                    d.push_back({std::abs(a.direct[bin] - b.direct[bin]), bin});
-                }
-                std::sort(d.rbegin(), d.rend());
-                for (int k = 0; k < 8; ++k) {
-                    const std::size_t bin = d[std::size_t(k)].second;
-                    const auto dir = c.facet.grid.Centre(bin);
-                    std::printf("  bin %zu (%.3f %.3f %.3f): orders %.5g facet %.5g\n", bin, dir.x,
-                                dir.y, dir.z, a.direct[bin], b.direct[bin]);
-                }
-            }
+            bs::SimulationOptions o = Options(theta, 2.0, 33, {500.0}, bs::WaveIntegrator::kOrders);
+            o.wave.target_error = 1e-4;
+            const Comparison c = Compare(grating, bs::Material::Mirror(1.0), o);
+            EXPECT_LT(c.relative_l2, 0.25 * o.wave.target_error) << amplitude << " " << theta;
+            EXPECT_LT(c.energy_difference, 1e-5) << amplitude << " " << theta;
         }
     }
+}
+
+// A binary grating of phase depth π (duty 1/2, vertical walls, one period a
+// tile) on glass: reflection and transmission orders, the walls' shadows and
+// masks at 30°.
+TEST(WaveOrders, BinaryGratingOnGlassMatchesTheFacetIntegral) {
+    const double period = 2.0, depth = 0.125;
+    const std::vector<std::pair<double, double>> xz = {{0.0, 0.0},   {0.5, 0.0}, {0.5, depth},
+                                                       {1.5, depth}, {1.5, 0.0}, {2.0, 0.0}};
+    mg::Mesh grating = microscatter::test::Profile(xz, period, 1);
+    grating.tiling.periodic = true;
+    for (double theta : {0.0, 30.0}) {
+        bs::SimulationOptions o = Options(theta, 2.0, 33, {500.0}, bs::WaveIntegrator::kOrders);
+        o.wave.target_error = 1e-4;
+        const Comparison c = Compare(grating, bs::Material::Parse("dielectric:1.5"), o);
+        EXPECT_LT(c.relative_l2, 0.25 * o.wave.target_error) << theta;
+        EXPECT_LT(c.energy_difference, 1e-5) << theta;
+        // Both hemispheres carry light.
+        EXPECT_GT(c.orders.slices[0].energy.transmitted_direct, 0.5);
+    }
+}
+
+// A Gaussian random rough tile (4 µm, Sq 0.1 µm, correlation 0.5 µm: a
+// two-dimensional spectrum of orders, slopes to ~0.5) at two wavelengths.
+TEST(WaveOrders, RoughTileMatchesTheFacetIntegral) {
+    mg::Mesh tile = microscatter::test::RoughTile(4.0, 0.1, 0.5, 64, 7, 24);
+    tile.tiling.periodic = true;
+    bs::SimulationOptions o = Options(30.0, 2.0, 24, {450.0, 650.0}, bs::WaveIntegrator::kOrders);
+    o.wave.target_error = 1e-3;
+    const Comparison c = Compare(tile, bs::Material::Parse("dielectric:1.5"), o);
+    EXPECT_LT(c.relative_l2, 0.25 * o.wave.target_error);
+    EXPECT_LT(c.worst_bright, 0.25 * o.wave.target_error);
+    EXPECT_LT(c.energy_difference, 1e-4);
+}
+
+// A tile of two identical periods is integrated over one: the same slice as
+// the one-period tile (placed so that the window's centre, the footprint's,
+// is the same point of the surface), at a quarter of the facet evaluations;
+// a copy that differs (one vertex moved) is not taken for one.
+TEST(WaveOrders, TileOfIdenticalCellsIsIntegratedOverOne) {
+    bs::SimulationOptions o = Options(20.0, 2.0, 33, {500.0}, bs::WaveIntegrator::kFacet);
+    const mg::Mesh one = SinusoidTile(2.0, 0.1, 1);
+    const mg::Mesh two = SinusoidTile(2.0, 0.1, 2, -1.0);
+    const auto a = bs::Simulate(one, bs::Material::Mirror(1.0), o);
+    const auto b = bs::Simulate(two, bs::Material::Mirror(1.0), o);
+    EXPECT_NE(b.metadata.notes.find("2x1 identical cells"), std::string::npos) << b.metadata.notes;
+    EXPECT_EQ(a.metadata.notes.find("identical cells"), std::string::npos);
+    double num = 0.0, den = 0.0;
+    for (std::size_t k = 0; k < a.slices[0].direct.size(); ++k) {
+        const double x = b.slices[0].direct[k], y = a.slices[0].direct[k];
+        num += (x - y) * (x - y);
+        den += y * y;
+    }
+    EXPECT_LT(std::sqrt(num / den), 1e-6);
+    EXPECT_EQ(b.slices[0].samples, a.slices[0].samples);  // evaluations: one cell's
+    mg::Mesh broken = two;
+    broken.positions[30].z += 0.01f;
+    const auto c = bs::Simulate(broken, bs::Material::Mirror(1.0), o);
+    EXPECT_EQ(c.metadata.notes.find("identical cells"), std::string::npos);
+}
+
+// auto on the demo's HEMISPHERES glass tile (4x4 cells) picks the per-order
+// evaluator, and its reason names every integrator's prediction; with a
+// budget nothing meets it refuses before working, saying what would help;
+// an open patch, where only the facet integral and Monte Carlo apply, is
+// refused rather than given Monte Carlo's noise.
+TEST(WaveOrders, AutoPicksAnExactIntegratorOrRefuses) {
+    const mg::Mesh mesh = mg::GenerateHemispheres(mg::HemispheresParams{});
+    bs::SimulationOptions o =
+        Options(30.0, bs::kSunCoherenceSigmaUm, 16, {555.0}, bs::WaveIntegrator::kAuto);
+    const auto t = bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
+    EXPECT_NE(t.metadata.notes.find("orders: the cheapest predicted"), std::string::npos)
+        << t.metadata.notes;
+    EXPECT_NE(t.metadata.notes.find("4x4 identical cells"), std::string::npos);
+    EXPECT_NEAR(t.slices[0].energy.reflected_direct + t.slices[0].energy.transmitted_direct, 1.0,
+                0.05);
+
+    o.wave.time_budget_s = 1e-3;
+    try {
+        bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
+        ADD_FAILURE() << "expected a refusal";
+    } catch (const microscatter::InvalidArgument& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("no integrator is predicted"), std::string::npos) << what;
+        EXPECT_NE(what.find("--res"), std::string::npos) << what;
+    }
+
+    // Open, 0.5 s: the facet integral is predicted slower, Monte Carlo noisy.
+    o.boundary = bs::Boundary::kOpen;
+    o.wave.time_budget_s = 0.5;
+    o.samples = 100000;
+    EXPECT_THROW(bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o),
+                 microscatter::InvalidArgument);
 }
