@@ -753,6 +753,9 @@ class OpenClWaveKernel final : public WaveKernel {
         kernel_ = Kernel(clCreateKernel(program_.get(), "wave_rows", &status));
         Check(status, "clCreateKernel(wave_rows)");
         local_size_ = LocalSize(kernel_.get(), cl_.device, kLocalSize);
+        orders_kernel_ = Kernel(clCreateKernel(program_.get(), "order_sums", &status));
+        Check(status, "clCreateKernel(order_sums)");
+        orders_local_size_ = LocalSize(orders_kernel_.get(), cl_.device, kLocalSize);
     }
 
     std::string device() const override { return cl_.description; }
@@ -815,6 +818,46 @@ class OpenClWaveKernel final : public WaveKernel {
               "clEnqueueReadBuffer(wave output)");
     }
 
+    void OrderSums(const std::vector<MsOrderItem>& items, const std::vector<std::uint8_t>& flags,
+                   std::vector<MsCx>& out) override {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!loaded_) throw std::logic_error("OpenCL wave kernel: OrderSums before Load");
+        const auto n_facets = static_cast<cl_uint>(params_.n_facets);
+        out.assign(items.size() * MS_ORDER_SUMS, MsCxMake(0.0, 0.0));
+        if (items.empty() || n_facets == 0) return;
+        if (items.size() > std::numeric_limits<cl_uint>::max() / MS_ORDER_SUMS) {
+            throw InvalidArgument(fmt::format(
+                "OpenCL wave kernel: {} order items in one batch, more than 32-bit ids allow",
+                items.size()));
+        }
+        Buffer item_buffer = Upload(items.data(), items.size() * sizeof(MsOrderItem));
+        Buffer flag_buffer = Upload(flags.data(), flags.size());
+        cl_int status = CL_SUCCESS;
+        const std::size_t bytes = out.size() * sizeof(MsCx);
+        Buffer result(
+            clCreateBuffer(cl_.context.get(), CL_MEM_WRITE_ONLY, bytes, nullptr, &status));
+        Check(status, "clCreateBuffer(order sums)");
+        const auto n_items = static_cast<cl_uint>(items.size());
+        cl_kernel k = orders_kernel_.get();
+        cl_mem args[5] = {item_buffer.get(), facets_.get(), amplitudes_.get(), flag_buffer.get(),
+                          result.get()};
+        Check(clSetKernelArg(k, 0, sizeof(cl_mem), &args[0]), "clSetKernelArg(items)");
+        Check(clSetKernelArg(k, 1, sizeof(cl_uint), &n_items), "clSetKernelArg(n_items)");
+        Check(clSetKernelArg(k, 2, sizeof(cl_mem), &args[1]), "clSetKernelArg(facets)");
+        Check(clSetKernelArg(k, 3, sizeof(cl_mem), &args[2]), "clSetKernelArg(amplitudes)");
+        Check(clSetKernelArg(k, 4, sizeof(cl_mem), &args[3]), "clSetKernelArg(flags)");
+        Check(clSetKernelArg(k, 5, sizeof(cl_uint), &n_facets), "clSetKernelArg(n_facets)");
+        Check(clSetKernelArg(k, 6, sizeof(cl_mem), &args[4]), "clSetKernelArg(out)");
+        const std::size_t global =
+            (items.size() + orders_local_size_ - 1) / orders_local_size_ * orders_local_size_;
+        Check(clEnqueueNDRangeKernel(cl_.queue.get(), k, 1, nullptr, &global, &orders_local_size_,
+                                     0, nullptr, nullptr),
+              "clEnqueueNDRangeKernel(order_sums)");
+        Check(clEnqueueReadBuffer(cl_.queue.get(), result.get(), CL_TRUE, 0, bytes, out.data(), 0,
+                                  nullptr, nullptr),
+              "clEnqueueReadBuffer(order sums)");
+    }
+
   private:
     Buffer Upload(const void* data, std::size_t bytes) {
         return ReadOnlyBuffer(cl_.context.get(), data, bytes, "clCreateBuffer(wave input)");
@@ -822,8 +865,8 @@ class OpenClWaveKernel final : public WaveKernel {
 
     OpenDevice cl_;
     Program program_;
-    Kernel kernel_;
-    std::size_t local_size_ = kLocalSize;
+    Kernel kernel_, orders_kernel_;
+    std::size_t local_size_ = kLocalSize, orders_local_size_ = kLocalSize;
     // The slice Load gave.
     MsWaveParams params_{};
     Buffer facets_, amplitudes_, k_;

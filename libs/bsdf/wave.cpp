@@ -1422,6 +1422,12 @@ WaveSolver::Impl::OrderSet WaveSolver::Impl::EnumerateOrders(const SliceContext&
 
 namespace {
 
+// An order's sum toward ωo from its four (phase.h's MsOrderAccumulate):
+// S_A + ωo·S_B.
+cd TowardDirection(const MsCx* p, V3 wo) {
+    return FromMs(p[0]) + FromMs(p[1]) * wo.x + FromMs(p[2]) * wo.y + FromMs(p[3]) * wo.z;
+}
+
 // Barycentric weights of Chebyshev interpolation (first kind, n nodes
 // x_k = cos(π(k + ½)/n)) at x in [−1, 1], normalised to sum 1.
 void ChebyshevWeights(int n, double x, double* lambda) {
@@ -1489,87 +1495,115 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
     });
     if (progress) progress(0.4);
 
-    // One facet's terms at order o's node q: a_s·J, B_s·m·J, a_p·J, B_p·m·J
-    // into acc[0..7] (seen) or acc[8..15] (masked), times sign.
-    auto accumulate = [&](const OrderSet::Order& o, double q, std::size_t f, std::uint8_t flag,
-                          double sign, const double* theta, const MsCx* phasor, cd* acc) {
-        const auto& corner = lit.corners[f];
-        const cd j = FromMs(MsFacetTerm(theta[0], theta[1], theta[2], phasor[0], phasor[1],
-                                        phasor[2], 1.0, 0.0, 0.0, 1.0, 1.0, 0)) *
-                     sign;
-        (void)corner;
-        (void)q;
-        const MsWaveAmplitude& amp =
-            lit.tables.amplitudes[(o.l * 2 + (o.reflection ? 0 : 1)) * n_facets + f];
+    // One facet's share at order o's node q (phase.h's MsOrderAccumulate),
+    // given its corners' phases, times sign.
+    auto accumulate = [&](const OrderSet::Order& o, std::size_t f, std::uint8_t flag, double sign,
+                          const double* theta, const MsCx* phasor, MsCx* acc) {
+        const MsCx j = MsCxScale(MsFacetTerm(theta[0], theta[1], theta[2], phasor[0], phasor[1],
+                                             phasor[2], 1.0, 0.0, 0.0, 1.0, 1.0, 0),
+                                 sign);
         const V3& m = lit.facets[f].m;
-        cd* a = acc + (flag == 1 ? 0 : 8);
-        const cd bs = FromMs(amp.b_s) * j, bp = FromMs(amp.b_p) * j;
-        a[0] += FromMs(amp.a_s) * j;
-        a[1] += bs * m.x;
-        a[2] += bs * m.y;
-        a[3] += bs * m.z;
-        a[4] += FromMs(amp.a_p) * j;
-        a[5] += bp * m.x;
-        a[6] += bp * m.y;
-        a[7] += bp * m.z;
+        MsOrderAccumulate(lit.tables.amplitudes[(o.l * 2 + (o.reflection ? 0 : 1)) * n_facets + f],
+                          m.x, m.y, m.z, j, flag, acc);
     };
     auto node_q = [](const OrderSet::Order& o, int k) {
         return o.q_mid + o.q_half * std::cos(M_PI * (k + 0.5) / o.nodes);
     };
     auto phase = [&](const OrderSet::Order& o, double q, const V3& x) {
-        return o.gx * x.x + o.gy * x.y + q * (x.z - z_c);
+        return MsOrderPhase(o.gx, o.gy, q, z_c, x.x, x.y, x.z);
     };
 
     // Each order's sums at its nodes over the facets its reference bin (the
-    // one holding its direction) sees and masks; the corners' phases once
-    // per node.
-    std::vector<cd> sums(set.nodes * kSums);
-    arena.execute([&] {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, set.orders.size(), 1),
-            [&](const tbb::blocked_range<std::size_t>& range) {
-                _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-                _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-                std::vector<double> theta(lit.vertices.size());
-                std::vector<MsCx> phasor(lit.vertices.size());
-                std::vector<std::uint64_t> stamp(lit.vertices.size(), 0);
-                std::uint64_t current = 0, count = 0;
-                for (std::size_t oi = range.begin(); oi != range.end(); ++oi) {
-                    const OrderSet::Order& o = set.orders[oi];
-                    const std::int64_t ref = row_of[o.ref_bin];
-                    if (ref < 0) continue;
-                    const std::uint8_t* row = flags.data() + std::size_t(ref) * n_facets;
-                    for (int k = 0; k < o.nodes; ++k) {
-                        const double q = node_q(o, k);
-                        ++current;
-                        cd acc[kSums] = {};
-                        for (std::size_t f = 0; f < n_facets; ++f) {
-                            if (row[f] == 0) continue;
-                            const auto& corner = lit.corners[f];
-                            double t[3];
-                            MsCx p[3];
-                            for (int v = 0; v < 3; ++v) {
-                                const std::uint32_t id = corner[std::size_t(v)];
-                                if (stamp[id] != current) {
-                                    stamp[id] = current;
-                                    theta[id] = phase(o, q, lit.vertices[id]);
-                                    phasor[id] = MsCxPolar(theta[id]);
+    // one holding its direction) sees and masks: in the OpenCL kernel, or on
+    // the host's threads (the corners' phases once per node there).
+    std::vector<MsCx> sums(set.nodes * kSums, MsCxMake(0.0, 0.0));
+    if (kernel) {
+        WaveFacets tables = lit.tables;
+        tables.params.n_sub = n_sub;
+        kernel->Load(tables);
+        // The reference rows the orders use, packed.
+        std::vector<std::int64_t> packed(c.bins.size(), -1);
+        std::vector<std::uint8_t> rows;
+        std::vector<MsOrderItem> items;
+        items.reserve(set.nodes);
+        for (const OrderSet::Order& o : set.orders) {
+            const std::int64_t ref = row_of[o.ref_bin];
+            if (ref < 0) continue;
+            if (packed[std::size_t(ref)] < 0) {
+                packed[std::size_t(ref)] = std::int64_t(rows.size() / n_facets);
+                rows.insert(rows.end(), flags.begin() + ref * std::int64_t(n_facets),
+                            flags.begin() + (ref + 1) * std::int64_t(n_facets));
+            }
+            for (int k = 0; k < o.nodes; ++k) {
+                MsOrderItem item{};
+                item.gx = o.gx;
+                item.gy = o.gy;
+                item.q = node_q(o, k);
+                item.z_c = z_c;
+                item.row = std::uint32_t(packed[std::size_t(ref)]);
+                item.table = std::uint32_t(o.l * 2 + (o.reflection ? 0 : 1));
+                items.push_back(item);
+            }
+        }
+        std::vector<MsCx> out;
+        kernel->OrderSums(items, rows, out);
+        std::size_t at = 0;
+        for (const OrderSet::Order& o : set.orders) {
+            if (row_of[o.ref_bin] < 0) continue;
+            std::copy(out.begin() + std::ptrdiff_t(at * kSums),
+                      out.begin() + std::ptrdiff_t((at + std::size_t(o.nodes)) * kSums),
+                      sums.begin() + std::ptrdiff_t(o.first * kSums));
+            at += std::size_t(o.nodes);
+            const std::uint8_t* row = flags.data() + std::size_t(row_of[o.ref_bin]) * n_facets;
+            c.evaluations +=
+                std::uint64_t(o.nodes) *
+                std::uint64_t(n_facets - std::size_t(std::count(row, row + n_facets, 0)));
+        }
+    } else {
+        arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, set.orders.size(), 1),
+                [&](const tbb::blocked_range<std::size_t>& range) {
+                    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+                    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+                    std::vector<double> theta(lit.vertices.size());
+                    std::vector<MsCx> phasor(lit.vertices.size());
+                    std::vector<std::uint64_t> stamp(lit.vertices.size(), 0);
+                    std::uint64_t current = 0, count = 0;
+                    for (std::size_t oi = range.begin(); oi != range.end(); ++oi) {
+                        const OrderSet::Order& o = set.orders[oi];
+                        const std::int64_t ref = row_of[o.ref_bin];
+                        if (ref < 0) continue;
+                        const std::uint8_t* row = flags.data() + std::size_t(ref) * n_facets;
+                        for (int k = 0; k < o.nodes; ++k) {
+                            const double q = node_q(o, k);
+                            ++current;
+                            MsCx* acc = sums.data() + (o.first + std::size_t(k)) * kSums;
+                            for (std::size_t f = 0; f < n_facets; ++f) {
+                                if (row[f] == 0) continue;
+                                const auto& corner = lit.corners[f];
+                                double t[3];
+                                MsCx p[3];
+                                for (int v = 0; v < 3; ++v) {
+                                    const std::uint32_t id = corner[std::size_t(v)];
+                                    if (stamp[id] != current) {
+                                        stamp[id] = current;
+                                        theta[id] = phase(o, q, lit.vertices[id]);
+                                        phasor[id] = MsCxPolar(theta[id]);
+                                    }
+                                    t[v] = theta[id];
+                                    p[v] = phasor[id];
                                 }
-                                t[v] = theta[id];
-                                p[v] = phasor[id];
+                                accumulate(o, f, row[f], 1.0, t, p, acc);
+                                ++count;
                             }
-                            accumulate(o, q, f, row[f], 1.0, t, p, acc);
-                            ++count;
                         }
-                        std::copy(
-                            acc, acc + kSums,
-                            sums.begin() + std::ptrdiff_t((o.first + std::size_t(k)) * kSums));
                     }
-                }
-                c.evaluations += count;
-            },
-            tbb::simple_partitioner());
-    });
+                    c.evaluations += count;
+                },
+                tbb::simple_partitioner());
+        });
+    }
     if (progress) progress(0.8);
 
     // Every bin: the orders within the window's reach of its directions,
@@ -1590,7 +1624,7 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
                     std::size_t corrections;  // offset into corr, or SIZE_MAX: none
                 };
                 std::vector<Reaching> reaching;
-                std::vector<cd> corr;
+                std::vector<MsCx> corr;
                 std::uint64_t count = 0;
                 for (std::size_t r = range.begin(); r != range.end(); ++r) {
                     const std::size_t b = c.bins[r];
@@ -1650,11 +1684,12 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
                                                     lit.vertices[lit.corners[f][std::size_t(v)]]);
                                                 p[v] = MsCxPolar(t[v]);
                                             }
-                                            cd* acc = corr.data() + offset + std::size_t(k) * kSums;
+                                            MsCx* acc =
+                                                corr.data() + offset + std::size_t(k) * kSums;
                                             if (theirs[f] != 0)
-                                                accumulate(o, q, f, theirs[f], -1.0, t, p, acc);
+                                                accumulate(o, f, theirs[f], -1.0, t, p, acc);
                                             if (mine[f] != 0)
-                                                accumulate(o, q, f, mine[f], 1.0, t, p, acc);
+                                                accumulate(o, f, mine[f], 1.0, t, p, acc);
                                             ++count;
                                         }
                                     }
@@ -1683,19 +1718,15 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
                                     ChebyshevWeights(o.nodes, x, lambda);
                                     cd t[4] = {};  // seen s, p; masked s, p
                                     for (int k = 0; k < o.nodes; ++k) {
-                                        const cd* s =
+                                        const MsCx* s =
                                             sums.data() + (o.first + std::size_t(k)) * kSums;
-                                        const cd* d = item.corrections == SIZE_MAX
-                                                          ? nullptr
-                                                          : corr.data() + item.corrections +
-                                                                std::size_t(k) * kSums;
+                                        const MsCx* d = item.corrections == SIZE_MAX
+                                                            ? nullptr
+                                                            : corr.data() + item.corrections +
+                                                                  std::size_t(k) * kSums;
                                         for (int part = 0; part < 4; ++part) {
-                                            const cd* p = s + 4 * part;
-                                            cd v = p[0] + p[1] * wo.x + p[2] * wo.y + p[3] * wo.z;
-                                            if (d) {
-                                                const cd* e = d + 4 * part;
-                                                v += e[0] + e[1] * wo.x + e[2] * wo.y + e[3] * wo.z;
-                                            }
+                                            cd v = TowardDirection(s + 4 * part, wo);
+                                            if (d) v += TowardDirection(d + 4 * part, wo);
                                             t[part] += lambda[k] * v;
                                         }
                                     }

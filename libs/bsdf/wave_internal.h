@@ -105,6 +105,11 @@ class WaveKernel {
     virtual void Load(const WaveFacets& facets) = 0;
     // out is resized to rows × n_sub² × n_lambda × 2.
     virtual void Evaluate(const WaveRows& rows, std::vector<MsCx>& out) = 0;
+    // The per-order evaluator's sums of the loaded facets (kernels/phase.h's
+    // MsOrderItem), flags: visibility rows × facets (0 facing away, 1 seen,
+    // 2 masked); out is resized to items × MS_ORDER_SUMS.
+    virtual void OrderSums(const std::vector<MsOrderItem>& items,
+                           const std::vector<std::uint8_t>& flags, std::vector<MsCx>& out) = 0;
 };
 
 // The OpenCL evaluator (kernels/wave.cl, double precision): device as for
@@ -151,5 +156,6 @@ static_assert(sizeof(MsWaveFacet) == 144, "MsWaveFacet must match the OpenCL lay
 static_assert(sizeof(MsWaveAmplitude) == 64, "MsWaveAmplitude must match the OpenCL layout");
 static_assert(sizeof(MsWaveRow) == 56, "MsWaveRow must match the OpenCL layout");
 static_assert(sizeof(MsWaveParams) == 96, "MsWaveParams must match the OpenCL layout");
+static_assert(sizeof(MsOrderItem) == 48, "MsOrderItem must match the OpenCL layout");
 
 }  // namespace microscatter::bsdf::detail

@@ -5,7 +5,8 @@
 // peak allows for phases of 10^3 rad). Cases: an open rough patch under the
 // window (its linearisation, the masked and coherent rows), a periodic
 // grating (the reciprocal-lattice sum), and a dielectric lit from inside
-// (transmission, total internal reflection).
+// (transmission, total internal reflection). The per-order evaluator's
+// kernel (order_sums) likewise on a grating and on glass lit from inside.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -45,7 +46,10 @@ void ExpectSameSlices(const mg::Mesh& mesh, const bs::Material& material, bs::Si
     const bs::BsdfTable host = bs::Simulate(mesh, material, o);
     o.backend = bs::BackendKind::kOpenCl;
     const bs::BsdfTable device = bs::Simulate(mesh, material, o);
-    EXPECT_NE(device.metadata.notes.find("phasor sums on OpenCL"), std::string::npos)
+    EXPECT_NE(device.metadata.notes.find(o.wave.integrator == bs::WaveIntegrator::kOrders
+                                             ? "directions per bin, on OpenCL"
+                                             : "phasor sums on OpenCL"),
+              std::string::npos)
         << device.metadata.notes;
     ASSERT_EQ(host.slices.size(), device.slices.size());
     for (std::size_t i = 0; i < host.slices.size(); ++i) {
@@ -102,5 +106,24 @@ TEST(WaveOpenCl, DielectricLitFromInsideMatchesTheHost) {
         4.0, 4.0, 12, 12, true);
     bs::SimulationOptions o = Options(35.0, 0.0, true);
     o.boundary = bs::Boundary::kPeriodic;
+    ExpectSameSlices(bumps, bs::Material::Parse("dielectric:1.5"), o);
+}
+
+TEST(WaveOpenCl, PerOrderSumsMatchTheHost) {
+    if (!HaveOpenClDevice()) GTEST_SKIP() << bs::ListOpenClDevices().front();
+    const mg::Mesh grating = microscatter::test::Heightfield(
+        [](double x, double) { return 0.3 * std::sin(2 * kPi * x / 2.0); }, 2.0, 0.5, 24, 1, true);
+    bs::SimulationOptions o = Options(40.0, 3.0);
+    o.boundary = bs::Boundary::kPeriodic;
+    o.wave.integrator = bs::WaveIntegrator::kOrders;
+    ExpectSameSlices(grating, bs::Material::Mirror(1.0), o);
+    const mg::Mesh bumps = microscatter::test::Heightfield(
+        [](double x, double y) {
+            return 0.2 * std::sin(2 * kPi * x / 4.0) * std::sin(2 * kPi * y / 4.0);
+        },
+        4.0, 4.0, 12, 12, true);
+    o = Options(35.0, 2.0, true);
+    o.boundary = bs::Boundary::kPeriodic;
+    o.wave.integrator = bs::WaveIntegrator::kOrders;
     ExpectSameSlices(bumps, bs::Material::Parse("dielectric:1.5"), o);
 }

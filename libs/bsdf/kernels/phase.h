@@ -200,6 +200,42 @@ MS_PHASE_INLINE MsCx MsPoissonWeight(double kx, double ky, double sigma, double 
                                                        exp(-0.5 * s2 * (kx * kx + ky * ky)));
 }
 
+/* One work item of the per-order evaluator (WaveIntegrator::kOrders): the
+ * tile integral of the reciprocal-lattice order (gx, gy) at the node q_z = q,
+ * over the facets whose flag in visibility row `row` is 1 (seen) or 2
+ * (masked), with the amplitudes of table `table` (wavelength·2 + side); the
+ * heights relative to z_c. */
+typedef struct {
+    double gx, gy, q, z_c;
+    ms_phase_u32 row, table;
+    ms_phase_u32 pad[2];
+} MsOrderItem;
+
+/* The sums of an order item (MS_ORDER_SUMS of them): seen s (A, B·m_x, B·m_y,
+ * B·m_z), seen p, masked s, masked p — so that the tile integral toward ωo is
+ * S_A + ωo·S_B, exactly (the amplitude is linear in m·ωo). Adds one facet's
+ * share, its phase integral j (MsFacetTerm) times the amplitude, to them. */
+#define MS_ORDER_SUMS 16
+MS_PHASE_INLINE void MsOrderAccumulate(MsWaveAmplitude amp, double mx, double my, double mz, MsCx j,
+                                       int flag, MsCx* acc) {
+    MsCx* a = acc + (flag == 1 ? 0 : 8);
+    const MsCx bs = MsCxMul(amp.b_s, j), bp = MsCxMul(amp.b_p, j);
+    a[0] = MsCxAdd(a[0], MsCxMul(amp.a_s, j));
+    a[1] = MsCxAdd(a[1], MsCxScale(bs, mx));
+    a[2] = MsCxAdd(a[2], MsCxScale(bs, my));
+    a[3] = MsCxAdd(a[3], MsCxScale(bs, mz));
+    a[4] = MsCxAdd(a[4], MsCxMul(amp.a_p, j));
+    a[5] = MsCxAdd(a[5], MsCxScale(bp, mx));
+    a[6] = MsCxAdd(a[6], MsCxScale(bp, my));
+    a[7] = MsCxAdd(a[7], MsCxScale(bp, mz));
+}
+
+/* The corner phase of the per-order evaluator at vertex (x, y, z). */
+MS_PHASE_INLINE double MsOrderPhase(double gx, double gy, double q, double z_c, double x, double y,
+                                    double z) {
+    return gx * x + gy * y + q * (z - z_c);
+}
+
 /* What a row of facets integrates: the plane wave of the full wave vector Q
  * under the window w (MS_WAVE_FULL), or only its normal part q_z, under w²
  * (MS_WAVE_MEAN: the window-weighted mean field of the coherent part). */

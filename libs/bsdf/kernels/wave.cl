@@ -105,3 +105,31 @@ __kernel void wave_rows(const MsWaveParams params, __global const MsWaveFacet* f
     out[2 * (size_t)id] = sum_s;
     out[2 * (size_t)id + 1] = sum_p;
 }
+
+/* The per-order evaluator's sums (phase.h's MsOrderItem): one work-item per
+ * order and node sums over the facets its visibility row flags; writes
+ * MS_ORDER_SUMS values at out[MS_ORDER_SUMS·id]. flags: rows × n_facets. */
+__kernel void order_sums(__global const MsOrderItem* items, const uint n_items,
+                         __global const MsWaveFacet* facets,
+                         __global const MsWaveAmplitude* amplitudes, __global const uchar* flags,
+                         const uint n_facets, __global MsCx* out) {
+    const uint id = (uint)get_global_id(0);
+    if (id >= n_items) return;
+    const MsOrderItem it = items[id];
+    __global const uchar* row = flags + (size_t)it.row * (size_t)n_facets;
+    __global const MsWaveAmplitude* table = amplitudes + (size_t)it.table * (size_t)n_facets;
+    MsCx acc[MS_ORDER_SUMS];
+    for (int k = 0; k < MS_ORDER_SUMS; ++k) acc[k] = MsCxMake(0.0, 0.0);
+    for (uint f = 0; f < n_facets; ++f) {
+        const int flag = row[f];
+        if (flag == 0) continue;
+        __global const MsWaveFacet* fc = facets + f;
+        const double t0 = MsOrderPhase(it.gx, it.gy, it.q, it.z_c, fc->a[0], fc->a[1], fc->a[2]);
+        const double t1 = MsOrderPhase(it.gx, it.gy, it.q, it.z_c, fc->b[0], fc->b[1], fc->b[2]);
+        const double t2 = MsOrderPhase(it.gx, it.gy, it.q, it.z_c, fc->c[0], fc->c[1], fc->c[2]);
+        const MsCx j = MsFacetTerm(t0, t1, t2, MsCxPolar(t0), MsCxPolar(t1), MsCxPolar(t2), 1.0,
+                                   0.0, 0.0, 1.0, 1.0, 0);
+        MsOrderAccumulate(table[f], fc->m[0], fc->m[1], fc->m[2], j, flag, acc);
+    }
+    for (int k = 0; k < MS_ORDER_SUMS; ++k) out[(size_t)MS_ORDER_SUMS * id + k] = acc[k];
+}
