@@ -9,3 +9,4 @@ microscatter_add_benchmark(NAME bsdf SOURCES bsdf_benchmark.cpp DEPS microscatte
 microscatter_add_benchmark(NAME brdf SOURCES brdf_benchmark.cpp DEPS microscatter::brdf)
 microscatter_add_benchmark(NAME mie SOURCES mie_benchmark.cpp DEPS microscatter::mie)
 microscatter_add_benchmark(NAME wave SOURCES wave_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom)
+microscatter_add_benchmark(NAME wave_full SOURCES wave_full_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom)

@@ -10,15 +10,27 @@
 //   Sq 40 nm, correlation 1 µm; θi = 30°, σ = 4 µm, 33×33 bins): the relative
 //   L2 error over the bins against the facet integral at 4 directions a bin
 //   axis, for both integrators.
+// * BM_HemispheresErrorVsTime: the demo's HEMISPHERES glass tile (20 µm,
+//   83 808 triangles, 4x4 identical cells; WS, θi = 30°, 555 nm, sunlight
+//   window, 64×64 bins): the relative L2 error against the facet integral
+//   at its automatic 6×6 directions a bin.
 // Integrator 0 is the facet integral on the host's threads, 1 Monte Carlo,
 // 2 the facet integral with its phasor sums in the OpenCL kernel
 // (kernels/wave.cl; PoCL on the CPU here, where it shows the kernel's cost
-// against the host's shared corner phases, a GPU elsewhere).
+// against the host's shared corner phases, a GPU elsewhere), 3 the
+// per-order evaluator on the host (`level`: directions a bin axis, or 0 for
+// its automatic choice), 4 the per-order evaluator with its sums in the
+// OpenCL kernel.
 // * BM_WmSlice: one WM slice of the demo's HEMISPHERES glass patch at 8
-//   wavelengths and the thesis' 5 M samples (target: at most 10 s here),
-//   with the integrator --mode WM picks.
+//   wavelengths, 128×128 bins and the thesis' 5 M samples (target: at most
+//   60 s here), with the integrator --mode WM picks (integrator 5: auto,
+//   the per-order evaluator) and, as the baseline, Monte Carlo (1), which
+//   auto picked before the per-order evaluator existed: fast, but noise.
+// (The same slice's first bounce against the direct facet integral:
+// wave_full_benchmark.cpp.)
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <functional>
@@ -28,12 +40,15 @@
 #include "../bsdf/test_meshes.h"
 #include "microscatter/bsdf/simulate.h"
 #include "microscatter/microgeom/procedural.h"
+#include "wave_bench_util.h"
 
 namespace bs = microscatter::bsdf;
 namespace mg = microscatter::microgeom;
 using cd = std::complex<double>;
 
 namespace {
+
+using namespace microscatter::bench;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -84,11 +99,13 @@ bs::SimulationOptions WaveOptions(double theta, double sigma, int res, int integ
     o.boundary = bs::Boundary::kPeriodic;
     o.crease_deg = 0.0;
     o.threads = 2;
-    if (integrator == 0 || integrator == 2) {
-        o.wave.integrator = bs::WaveIntegrator::kFacet;
+    if (integrator == 0 || integrator == 2 || integrator == 3 || integrator == 4) {
+        o.wave.integrator =
+            integrator >= 3 ? bs::WaveIntegrator::kOrders : bs::WaveIntegrator::kFacet;
         o.wave.direction_subsamples = int(level);
-        // 2: the phasor sums in the OpenCL kernel (PoCL on this machine's CPU).
-        o.backend = integrator == 2 ? bs::BackendKind::kOpenCl : bs::BackendKind::kEmbree;
+        // 2, 4: the sums in the OpenCL kernel (PoCL on this machine's CPU).
+        o.backend = integrator == 2 || integrator == 4 ? bs::BackendKind::kOpenCl
+                                                       : bs::BackendKind::kEmbree;
     } else {
         o.wave.integrator = bs::WaveIntegrator::kMonteCarlo;
         o.samples = std::uint64_t(level * res * res * kPi / 4);  // `level` samples per bin
@@ -96,9 +113,9 @@ bs::SimulationOptions WaveOptions(double theta, double sigma, int res, int integ
     return o;
 }
 
-// Integrator 2 needs an OpenCL device.
+// Integrators 2 and 4 need an OpenCL device.
 bool Skip(benchmark::State& state) {
-    if (state.range(0) != 2) return false;
+    if (state.range(0) != 2 && state.range(0) != 4) return false;
     const std::vector<std::string> lines = bs::ListOpenClDevices();
     if (!lines.empty() && lines.front().rfind("0:", 0) == 0) return false;
     state.SkipWithError(("no OpenCL device: " + lines.front()).c_str());
@@ -165,20 +182,47 @@ void BM_RoughErrorVsTime(benchmark::State& state) {
     state.counters["samples"] = double(s.samples);
 }
 
-void BM_WmSlice(benchmark::State& state) {
-    static const mg::Mesh mesh =
-        mg::Generate(mg::DefaultProceduralParams(mg::ProceduralKind::kHemispheres));
-    bs::SimulationOptions o;
-    o.mode = bs::Mode::kWM;
-    o.incident = {bs::IncidentDirection{30.0, 0.0}};
-    o.wavelengths_nm = {400, 443, 486, 529, 571, 614, 657, 700};
-    o.samples = 5'000'000;
-    o.threads = 2;
+void BM_HemispheresErrorVsTime(benchmark::State& state) {
+    if (Skip(state)) return;
+    const bs::Material glass = bs::Material::Parse("dielectric:1.5");
+    static const bs::BsdfTable reference = [&] {
+        bs::SimulationOptions o = HemispheresOptions(64, {555.0});
+        o.wave.integrator = bs::WaveIntegrator::kFacet;
+        return bs::Simulate(Hemispheres(), glass, o);
+    }();
+    const int integrator = int(state.range(0));
+    const double level = double(state.range(1));
+    bs::SimulationOptions o = HemispheresOptions(64, {555.0});
+    const bs::SimulationOptions base = WaveOptions(30.0, 2.0, 64, integrator, level);
+    o.wave.integrator = base.wave.integrator;
+    o.wave.direction_subsamples = base.wave.direction_subsamples;
+    o.backend = base.backend;
+    o.samples = base.samples;
     bs::BsdfTable t;
-    for (auto _ : state) t = bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
-    state.counters["triangles"] = double(mesh.triangle_count());
+    for (auto _ : state) t = bs::Simulate(Hemispheres(), glass, o);
+    state.counters["relative_l2_error"] = Errors(t, reference).relative_l2;
+    state.counters["seconds"] = t.slices.at(0).seconds;
+    state.counters["samples"] = double(t.slices.at(0).samples);
+}
+
+void BM_WmSlice(benchmark::State& state) {
+    bs::SimulationOptions o = HemispheresOptions(128, {405, 455, 505, 555, 605, 655, 705, 755});
+    o.mode = bs::Mode::kWM;
+    o.samples = 5'000'000;
+    o.wave.integrator =
+        state.range(0) == 1 ? bs::WaveIntegrator::kMonteCarlo : bs::WaveIntegrator::kAuto;
+    bs::BsdfTable t;
+    for (auto _ : state) t = bs::Simulate(Hemispheres(), bs::Material::Parse("dielectric:1.5"), o);
+    state.counters["triangles"] = double(Hemispheres().triangle_count());
     state.counters["wave_monte_carlo"] =
-        t.metadata.notes.find("Monte Carlo") != std::string::npos ? 1.0 : 0.0;
+        t.metadata.notes.find("integrator mc") != std::string::npos ? 1.0 : 0.0;
+    double noise = 0.0;
+    for (const bs::Slice& s : t.slices) {
+        noise = std::max(noise, s.energy.reflected_direct + s.energy.transmitted_direct);
+    }
+    // The first bounce's flux (1 for a lossless interface; Monte Carlo's
+    // noise floor shows as far more).
+    state.counters["first_bounce_flux"] = noise;
     state.counters["samples_per_s"] = benchmark::Counter(
         double(o.samples) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -197,6 +241,30 @@ BENCHMARK(BM_RoughErrorVsTime)
     ->ArgNames({"integrator", "level"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK(BM_WmSlice)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_GratingErrorVsTime)
+    ->ArgsProduct({{3, 4}, {1, 2, 3, 4}})
+    ->ArgNames({"integrator", "level"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_RoughErrorVsTime)
+    ->ArgsProduct({{3, 4}, {1, 2, 3, 4}})
+    ->ArgNames({"integrator", "level"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_HemispheresErrorVsTime)
+    ->ArgsProduct({{3}, {1, 2, 4, 6, 8}})
+    ->ArgsProduct({{0}, {1, 2, 4}})
+    ->ArgsProduct({{1}, {100, 1000, 10000}})
+    ->ArgNames({"integrator", "level"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK(BM_WmSlice)
+    ->ArgNames({"integrator"})
+    ->Arg(5)
+    ->Arg(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 BENCHMARK_MAIN();
