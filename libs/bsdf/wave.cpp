@@ -2035,7 +2035,18 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
     // The per-order evaluator (periodic tiles under a window): enumerate the
     // orders of each incident direction, with the mesh's height range for
     // the nodes (the lit facets' is within it).
-    if (s.Lattice()) {
+    // Its visibility flags (a byte per bin and facet) must fit in memory.
+    constexpr double kMaxFlagBytes = 4e9;
+    const double flag_bytes = active * facets;
+    if (!s.Lattice()) {
+        plan.orders.unavailable =
+            "needs a periodic tile under a coherence window (--boundary periodic, --coherence)";
+    } else if (flag_bytes > kMaxFlagBytes) {
+        plan.orders.unavailable = fmt::format(
+            "its visibility flags (a byte per bin and facet) would take {:.3g} GB, above {:.3g} "
+            "GB: fewer bins (--res) or a coarser mesh",
+            flag_bytes * 1e-9, kMaxFlagBytes * 1e-9);
+    } else {
         double z_min = 1e300, z_max = -1e300;
         for (std::size_t t : s.cell_triangles) {
             for (auto v : s.scene.mesh->triangles[t]) {
@@ -2079,6 +2090,7 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
     plan.mc.evaluations = double(samples);
     plan.mc.seconds = double(samples) / kSampleRate / threads;
     plan.mc.error = INFINITY;
+    double mc_factor = INFINITY;  // the samples Monte Carlo needs for the target, over the run's
     auto pilot = [&] {
         // Every k-th active bin (at most 512), 64 updates per direction: the
         // per-bin noise floor φ (variance of the phasor means) falls as
@@ -2092,15 +2104,19 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
         const std::uint64_t pilot_updates = std::uint64_t(64 * facet_sub * facet_sub);
         s.IntegrateMonteCarlo(c, facet_sub, pilot_updates, 0x5EEDull);
         const double ratio = double(pilot_updates) / double(plan.updates);
-        double se2 = 0.0, f2 = 0.0;
+        double f2 = 0.0, fphi = 0.0, phi2 = 0.0;
         for (std::size_t l = 0; l < c.n_lambda; ++l) {
             for (std::size_t b : c.bins) {
                 const double f = c.out.f[l][b], phi = c.noise_bins[l][b] * ratio;
-                se2 += 2.0 * f * phi + phi * phi;
                 f2 += f * f;
+                fphi += f * phi;
+                phi2 += phi * phi;
             }
         }
-        plan.mc.error = f2 > 0.0 ? std::sqrt(se2 / f2) : INFINITY;
+        plan.mc.error = f2 > 0.0 ? std::sqrt((2.0 * fphi + phi2) / f2) : INFINITY;
+        // The sample factor m that meets the target: e²·Σf² = 2Σfφ/m + Σφ²/m².
+        const double a = o.target_error * o.target_error * f2, b = 2.0 * fphi;
+        mc_factor = a > 0.0 ? (b + std::sqrt(b * b + 4.0 * a * phi2)) / (2.0 * a) : INFINITY;
     };
 
     auto eligible = [&](const WaveEstimate& e) { return e.available && e.error <= o.target_error; };
@@ -2110,11 +2126,9 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
             plan.reason = "facet (asked for)";
             break;
         case WaveIntegrator::kOrders:
-            if (!s.Lattice()) {
-                throw InvalidArgument(
-                    "--integrator orders needs a periodic tile under a coherence window "
-                    "(--boundary periodic, --coherence sun or a sigma); this patch is open or "
-                    "has no window: use facet, mc or auto");
+            if (!plan.orders.available) {
+                throw InvalidArgument(fmt::format(
+                    "--integrator orders {}; use facet, mc or auto", plan.orders.unavailable));
             }
             plan.integrator = WaveIntegrator::kOrders;
             plan.reason = "orders (asked for)";
@@ -2136,7 +2150,7 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
                 }
             }
             auto describe = [&](std::string_view name, const WaveEstimate& e) {
-                if (!e.available) return fmt::format("{}: not for this patch", name);
+                if (!e.available) return fmt::format("{}: {}", name, e.unavailable);
                 return fmt::format("{}: {} a slice, error {}", name, Seconds(e.seconds),
                                    std::isfinite(e.error) ? fmt::format("{:.2g}", e.error)
                                                           : std::string("unbounded"));
@@ -2145,17 +2159,19 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
                 "{}; {}; {}", describe("facet", plan.facet), describe("orders", plan.orders),
                 describe(fmt::format("mc at {} samples", samples), plan.mc));
             if (!best || best->seconds > o.time_budget_s) {
-                const double mc_factor = std::isfinite(plan.mc.error)
-                                             ? std::pow(plan.mc.error / o.target_error, 2.0)
-                                             : INFINITY;
+                const std::string mc_needs =
+                    std::isfinite(mc_factor)
+                        ? fmt::format("Monte Carlo would need about {:.3g} samples a slice ({})",
+                                      mc_factor * double(samples),
+                                      Seconds(plan.mc.seconds * mc_factor))
+                        : std::string("Monte Carlo's pilot found no signal above its noise");
                 throw InvalidArgument(fmt::format(
                     "wave optics: no integrator is predicted to reach the target error {:.3g} "
-                    "(relative L2 of the first bounce) within {} a slice ({}). Monte Carlo "
-                    "would need about {:.3g}x the samples. To make it affordable: fewer bins "
-                    "(--res), fewer wavelengths, a smaller coherence window (--coherence), a "
-                    "smaller patch, a GPU (--backend opencl); or raise --target-error or "
-                    "--time-budget",
-                    o.target_error, Seconds(o.time_budget_s), all, mc_factor));
+                    "(relative L2 of the first bounce) within {} a slice ({}); {}. To make it "
+                    "affordable: fewer bins (--res), fewer wavelengths, a smaller coherence "
+                    "window (--coherence), a smaller patch, a GPU (--backend opencl); or raise "
+                    "--target-error or --time-budget",
+                    o.target_error, Seconds(o.time_budget_s), all, mc_needs));
             }
             plan.integrator = best == &plan.facet    ? WaveIntegrator::kFacet
                               : best == &plan.orders ? WaveIntegrator::kOrders

@@ -29,6 +29,7 @@ struct WaveEstimate {
     double seconds = 0.0;      // per slice, on this machine's threads (wave.cpp's rates)
     double error = 0.0;
     bool available = false;
+    std::string unavailable;  // why not, when not available
 };
 struct WavePlan {
     WaveIntegrator integrator = WaveIntegrator::kFacet;

@@ -8,7 +8,9 @@ set output "wave_error_vs_time.png"
 set multiplot layout 1,3
 set logscale xy
 set grid
-set key bottom left
+set key top right font ",8"
+set format y "%.0e"
+set format x "%g"
 set xlabel "milliseconds per slice (2-core machine)"
 set title "sinusoidal grating: L1 error of the order efficiencies"
 set ylabel "L1 error against the quadrature reference"
