@@ -2127,8 +2127,8 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
             break;
         case WaveIntegrator::kOrders:
             if (!plan.orders.available) {
-                throw InvalidArgument(fmt::format(
-                    "--integrator orders {}; use facet, mc or auto", plan.orders.unavailable));
+                throw InvalidArgument(fmt::format("--integrator orders {}; use facet, mc or auto",
+                                                  plan.orders.unavailable));
             }
             plan.integrator = WaveIntegrator::kOrders;
             plan.reason = "orders (asked for)";
