@@ -919,6 +919,10 @@ struct WaveSolver::Impl {
     void AddGeometricMasked(SliceContext& c, V3 point, V3 m, double cos_i, double weight,
                             const FacetFresnel* fresnel, std::size_t stride,
                             std::uint64_t& rays) const;
+    // Per bin c.bins[first, last) and lit facet: 0 facing away from the
+    // bin's centre, 1 seen toward it, 2 masked (Embree, the host's threads).
+    void VisibilityFlags(SliceContext& c, const LitSet& lit, std::size_t first, std::size_t last,
+                         std::vector<std::uint8_t>& flags) const;
     void IntegrateFacets(SliceContext& c, int n_sub,
                          const std::function<void(double)>& progress) const;
     void IntegrateOrders(SliceContext& c, int n_sub, double tolerance,
@@ -1172,6 +1176,34 @@ WaveSolver::Impl::LitSet WaveSolver::Impl::CollectLitFacets(SliceContext& c) con
     return lit;
 }
 
+void WaveSolver::Impl::VisibilityFlags(SliceContext& c, const LitSet& lit, std::size_t first,
+                                       std::size_t last, std::vector<std::uint8_t>& flags) const {
+    const std::size_t n_facets = lit.facets.size();
+    flags.assign((last - first) * n_facets, 0);
+    arena.execute([&] {
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(first, last, 4),
+            [&](const tbb::blocked_range<std::size_t>& range) {
+                std::uint64_t my_rays = 0;
+                for (std::size_t r = range.begin(); r != range.end(); ++r) {
+                    const BinBox box = BoxOf(*c.grid, c.bins[r]);
+                    const bool reflection = c.Reflection(box);
+                    const V3 centre = BinCentre(box);
+                    std::uint8_t* row = flags.data() + (r - first) * n_facets;
+                    for (std::size_t f = 0; f < n_facets; ++f) {
+                        const Facet& fc = lit.facets[f];
+                        const double mo = Dot(fc.m, centre);
+                        if (reflection ? mo <= 0.0 : mo >= 0.0) continue;
+                        const V3 org = fc.centroid + fc.m * (reflection ? c.eps : -c.eps);
+                        row[f] = Unoccluded(org, centre, my_rays) ? 1 : 2;
+                    }
+                }
+                c.rays += my_rays;
+            },
+            tbb::simple_partitioner());
+    });
+}
+
 void WaveSolver::Impl::IntegrateFacets(SliceContext& c, int n_sub,
                                        const std::function<void(double)>& progress) const {
     const OutgoingGrid& grid = *c.grid;
@@ -1197,34 +1229,21 @@ void WaveSolver::Impl::IntegrateFacets(SliceContext& c, int n_sub,
     if (kernel) kernel->Load(lit.tables);
     WaveRows work;
     std::vector<std::vector<std::uint32_t>> seen, masked;
+    std::vector<std::uint8_t> flags;
     std::vector<MsCx> sums;
     for (std::size_t first = 0; first < c.bins.size(); first += chunk) {
         const std::size_t last = std::min(c.bins.size(), first + chunk);
         seen.assign(last - first, {});
         masked.assign(last - first, {});
-        // Visibility toward each bin's centre (Embree, the host's threads).
-        arena.execute([&] {
-            tbb::parallel_for(
-                tbb::blocked_range<std::size_t>(first, last, 4),
-                [&](const tbb::blocked_range<std::size_t>& range) {
-                    std::uint64_t my_rays = 0;
-                    for (std::size_t r = range.begin(); r != range.end(); ++r) {
-                        const BinBox box = BoxOf(grid, c.bins[r]);
-                        const bool reflection = c.Reflection(box);
-                        const V3 centre = BinCentre(box);
-                        for (std::size_t fi = 0; fi < n_facets; ++fi) {
-                            const Facet& f = lit.facets[fi];
-                            const double mc = Dot(f.m, centre);
-                            if (reflection ? mc <= 0.0 : mc >= 0.0) continue;
-                            const V3 org = f.centroid + f.m * (reflection ? c.eps : -c.eps);
-                            (Unoccluded(org, centre, my_rays) ? seen : masked)[r - first].push_back(
-                                std::uint32_t(fi));
-                        }
-                    }
-                    c.rays += my_rays;
-                },
-                tbb::simple_partitioner());
-        });
+        // Visibility toward each bin's centre, as facet lists.
+        VisibilityFlags(c, lit, first, last, flags);
+        for (std::size_t r = first; r < last; ++r) {
+            const std::uint8_t* row = flags.data() + (r - first) * n_facets;
+            for (std::size_t fi = 0; fi < n_facets; ++fi) {
+                if (row[fi] != 0)
+                    (row[fi] == 1 ? seen : masked)[r - first].push_back(std::uint32_t(fi));
+            }
+        }
         // Rows: per bin the seen facets under the full wave vector, the
         // masked ones (C5 Eq 20), and, where the window's transform reaches
         // the bin, the seen facets' mean for the coherent part.
@@ -1470,29 +1489,8 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
     // per bin and facet 0 (facing away), 1 (seen) or 2 (masked).
     std::vector<std::int64_t> row_of(grid.bin_count(), -1);
     for (std::size_t r = 0; r < c.bins.size(); ++r) row_of[c.bins[r]] = std::int64_t(r);
-    std::vector<std::uint8_t> flags(c.bins.size() * n_facets, 0);
-    arena.execute([&] {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, c.bins.size(), 4),
-            [&](const tbb::blocked_range<std::size_t>& range) {
-                std::uint64_t my_rays = 0;
-                for (std::size_t r = range.begin(); r != range.end(); ++r) {
-                    const BinBox box = BoxOf(grid, c.bins[r]);
-                    const bool reflection = c.Reflection(box);
-                    const V3 centre = BinCentre(box);
-                    std::uint8_t* row = flags.data() + r * n_facets;
-                    for (std::size_t f = 0; f < n_facets; ++f) {
-                        const Facet& fc = lit.facets[f];
-                        const double mo = Dot(fc.m, centre);
-                        if (reflection ? mo <= 0.0 : mo >= 0.0) continue;
-                        const V3 org = fc.centroid + fc.m * (reflection ? c.eps : -c.eps);
-                        row[f] = Unoccluded(org, centre, my_rays) ? 1 : 2;
-                    }
-                }
-                c.rays += my_rays;
-            },
-            tbb::simple_partitioner());
-    });
+    std::vector<std::uint8_t> flags;
+    VisibilityFlags(c, lit, 0, c.bins.size(), flags);
     if (progress) progress(0.4);
 
     // One facet's share at order o's node q (phase.h's MsOrderAccumulate),
