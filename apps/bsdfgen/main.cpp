@@ -296,6 +296,7 @@ struct RunArgs {
     std::string wavelengths, coherence = "sun", integrator = "auto";
     double coherence_sigma = -1.0;
     int subsamples = 0;
+    bool share_visibility = false;
     int bands = 0;
     double samples = 5e6, target_error = 0.0, time_budget = 0.0;
     std::uint64_t seed = 1;
@@ -345,6 +346,10 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
                     "thesis' Monte Carlo) or auto (the cheapest predicted to reach the target "
                     "error within the time budget; none: refuses before working)")
         ->capture_default_str();
+    cmd->add_flag("--share-visibility", a.share_visibility,
+                  "WS/WM: trace visibility for every other bin along each axis and take the "
+                  "bins between from their neighbours where those agree (about 3x fewer rays, "
+                  "an error of a few 1e-3 at silhouettes)");
     cmd->add_option("--subsamples", a.subsamples,
                     "WS/WM facet integral: directions per bin axis (0: from the window's "
                     "angular scale)")
@@ -453,6 +458,7 @@ bs::SimulationOptions MakeOptions(const RunArgs& a, const std::string& command_l
         a.coherence_sigma >= 0.0 ? a.coherence_sigma : bs::ParseCoherence(a.coherence);
     o.wave.integrator = bs::ParseWaveIntegrator(a.integrator);
     o.wave.direction_subsamples = a.subsamples;
+    o.wave.share_visibility = a.share_visibility;
     if (a.target_error > 0.0) o.wave.target_error = a.target_error;
     if (a.time_budget > 0.0) o.wave.time_budget_s = a.time_budget;
     if (a.bands < 0 || a.bands > 1000) {

@@ -100,6 +100,10 @@ using Clock = std::chrono::steady_clock;
 // not vanish at grazing incidence.
 constexpr double kGrazing = 1e-6;
 
+// The most memory the visibility flags (a byte per bin and facet) of a
+// slice may take.
+constexpr double kMaxFlagBytes = 4e9;
+
 struct V3 {
     double x = 0, y = 0, z = 0;
 };
@@ -1176,32 +1180,81 @@ WaveSolver::Impl::LitSet WaveSolver::Impl::CollectLitFacets(SliceContext& c) con
     return lit;
 }
 
+// Visibility toward bin centres changes only at silhouettes: with sharing
+// on, the bins of even (i, j) are traced for every facet, and a bin between
+// them takes a facet's flag from its traced neighbours (the up to four of
+// even i, j within one bin) when they all agree that it is seen, or all
+// that it is masked; a facet they disagree on, or one without traced
+// neighbours, is traced. The facing test (m·ωo) is always exact.
 void WaveSolver::Impl::VisibilityFlags(SliceContext& c, const LitSet& lit, std::size_t first,
                                        std::size_t last, std::vector<std::uint8_t>& flags) const {
+    const OutgoingGrid& grid = *c.grid;
     const std::size_t n_facets = lit.facets.size();
+    const std::size_t per = grid.bins_per_hemisphere(), width = std::size_t(grid.width);
     flags.assign((last - first) * n_facets, 0);
-    arena.execute([&] {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(first, last, 4),
-            [&](const tbb::blocked_range<std::size_t>& range) {
-                std::uint64_t my_rays = 0;
-                for (std::size_t r = range.begin(); r != range.end(); ++r) {
-                    const BinBox box = BoxOf(*c.grid, c.bins[r]);
-                    const bool reflection = c.Reflection(box);
-                    const V3 centre = BinCentre(box);
-                    std::uint8_t* row = flags.data() + (r - first) * n_facets;
-                    for (std::size_t f = 0; f < n_facets; ++f) {
-                        const Facet& fc = lit.facets[f];
-                        const double mo = Dot(fc.m, centre);
-                        if (reflection ? mo <= 0.0 : mo >= 0.0) continue;
-                        const V3 org = fc.centroid + fc.m * (reflection ? c.eps : -c.eps);
-                        row[f] = Unoccluded(org, centre, my_rays) ? 1 : 2;
+    // The chunk's row of each bin (−1: not in it).
+    std::vector<std::int64_t> local(grid.bin_count(), -1);
+    for (std::size_t r = first; r < last; ++r) local[c.bins[r]] = std::int64_t(r - first);
+    auto traced = [&](std::size_t b) {
+        const std::size_t k = b % per;
+        return !options.share_visibility || ((k % width) % 2 == 0 && (k / width) % 2 == 0);
+    };
+    for (int pass = 0; pass < 2; ++pass) {
+        arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(first, last, 4),
+                [&](const tbb::blocked_range<std::size_t>& range) {
+                    std::uint64_t my_rays = 0;
+                    std::vector<const std::uint8_t*> neighbours;
+                    for (std::size_t r = range.begin(); r != range.end(); ++r) {
+                        const std::size_t b = c.bins[r];
+                        if (traced(b) != (pass == 0)) continue;
+                        const BinBox box = BoxOf(grid, b);
+                        const bool reflection = c.Reflection(box);
+                        const V3 centre = BinCentre(box);
+                        std::uint8_t* row = flags.data() + (r - first) * n_facets;
+                        neighbours.clear();
+                        if (pass == 1) {
+                            const std::int64_t i = std::int64_t((b % per) % width);
+                            const std::int64_t j = std::int64_t((b % per) / width);
+                            for (std::int64_t dj = -1; dj <= 1; ++dj) {
+                                for (std::int64_t di = -1; di <= 1; ++di) {
+                                    const std::int64_t ni = i + di, nj = j + dj;
+                                    if (ni < 0 || nj < 0 || ni >= grid.width || nj >= grid.height ||
+                                        ni % 2 != 0 || nj % 2 != 0) {
+                                        continue;
+                                    }
+                                    const std::size_t nb =
+                                        (b / per) * per + std::size_t(nj) * width + std::size_t(ni);
+                                    if (local[nb] >= 0) {
+                                        neighbours.push_back(flags.data() +
+                                                             std::size_t(local[nb]) * n_facets);
+                                    }
+                                }
+                            }
+                        }
+                        for (std::size_t f = 0; f < n_facets; ++f) {
+                            const Facet& fc = lit.facets[f];
+                            const double mo = Dot(fc.m, centre);
+                            if (reflection ? mo <= 0.0 : mo >= 0.0) continue;
+                            if (!neighbours.empty()) {
+                                const std::uint8_t v = neighbours.front()[f];
+                                bool agree = v != 0;
+                                for (const std::uint8_t* n : neighbours) agree = agree && n[f] == v;
+                                if (agree) {
+                                    row[f] = v;
+                                    continue;
+                                }
+                            }
+                            const V3 org = fc.centroid + fc.m * (reflection ? c.eps : -c.eps);
+                            row[f] = Unoccluded(org, centre, my_rays) ? 1 : 2;
+                        }
                     }
-                }
-                c.rays += my_rays;
-            },
-            tbb::simple_partitioner());
-    });
+                    c.rays += my_rays;
+                },
+                tbb::simple_partitioner());
+        });
+    }
 }
 
 void WaveSolver::Impl::IntegrateFacets(SliceContext& c, int n_sub,
@@ -1230,15 +1283,20 @@ void WaveSolver::Impl::IntegrateFacets(SliceContext& c, int n_sub,
     WaveRows work;
     std::vector<std::vector<std::uint32_t>> seen, masked;
     std::vector<std::uint8_t> flags;
+    const bool all_flags = double(c.bins.size()) * double(n_facets) <= kMaxFlagBytes;
+    if (all_flags) VisibilityFlags(c, lit, 0, c.bins.size(), flags);
     std::vector<MsCx> sums;
     for (std::size_t first = 0; first < c.bins.size(); first += chunk) {
         const std::size_t last = std::min(c.bins.size(), first + chunk);
         seen.assign(last - first, {});
         masked.assign(last - first, {});
-        // Visibility toward each bin's centre, as facet lists.
-        VisibilityFlags(c, lit, first, last, flags);
+        // Visibility toward each bin's centre, as facet lists: for the
+        // whole slice at once where its flags fit (so that the sharing
+        // between neighbouring bins is the per-order evaluator's), else
+        // per chunk.
+        if (!all_flags) VisibilityFlags(c, lit, first, last, flags);
         for (std::size_t r = first; r < last; ++r) {
-            const std::uint8_t* row = flags.data() + (r - first) * n_facets;
+            const std::uint8_t* row = flags.data() + (all_flags ? r : r - first) * n_facets;
             for (std::size_t fi = 0; fi < n_facets; ++fi) {
                 if (row[fi] != 0)
                     (row[fi] == 1 ? seen : masked)[r - first].push_back(std::uint32_t(fi));
@@ -2034,7 +2092,6 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
     // orders of each incident direction, with the mesh's height range for
     // the nodes (the lit facets' is within it).
     // Its visibility flags (a byte per bin and facet) must fit in memory.
-    constexpr double kMaxFlagBytes = 4e9;
     const double flag_bytes = active * facets;
     if (!s.Lattice()) {
         plan.orders.unavailable =

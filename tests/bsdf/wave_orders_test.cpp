@@ -207,3 +207,31 @@ TEST(WaveOrders, AutoPicksAnExactIntegratorOrRefuses) {
     EXPECT_THROW(bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o),
                  microscatter::InvalidArgument);
 }
+
+// Visibility shared between neighbouring bins (WaveOptions::
+// share_visibility) against a ray per bin and facet (the default), on
+// HEMISPHERES glass (caps casting shadows and masking each other, 30°, 48²
+// bins): the shared flags differ where a facet's visibility flips between
+// neighbouring traced bins in a way the bin between them does not follow
+// (silhouettes). Measured: relative L2 2.5e-3 of the slice with 3.2x fewer
+// rays; held to 5e-3 and 1e-3 of the flux.
+TEST(WaveOrders, SharedVisibilityMatchesARayPerBinAndFacet) {
+    const mg::Mesh mesh = mg::GenerateHemispheres(mg::HemispheresParams{});
+    bs::SimulationOptions o =
+        Options(30.0, bs::kSunCoherenceSigmaUm, 48, {555.0}, bs::WaveIntegrator::kOrders);
+    const auto exact = bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
+    o.wave.share_visibility = true;
+    const auto shared = bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), o);
+    const bs::Slice& a = shared.slices[0];
+    const bs::Slice& b = exact.slices[0];
+    double num = 0.0, den = 0.0;
+    for (std::size_t k = 0; k < b.direct.size(); ++k) {
+        num += (a.direct[k] - b.direct[k]) * (a.direct[k] - b.direct[k]);
+        den += double(b.direct[k]) * b.direct[k];
+    }
+    EXPECT_GT(std::sqrt(num / den), 0.0);  // the sharing took effect
+    EXPECT_LT(std::sqrt(num / den), 5e-3);
+    EXPECT_NEAR(a.energy.reflected_direct, b.energy.reflected_direct, 1e-3);
+    EXPECT_NEAR(a.energy.transmitted_direct, b.energy.transmitted_direct, 1e-3);
+    EXPECT_LT(double(a.rays), 0.6 * double(b.rays));
+}
