@@ -805,13 +805,12 @@ struct WaveSolver::Impl {
                         amp_p.resize(count);
                         for (std::size_t sy = 0; sy < n_sub; ++sy) {
                             for (std::size_t sx = 0; sx < n_sub; ++sx) {
-                                V3 wo;
-                                if (!FromCosines(
-                                        row.x0 + (double(sx) + 0.5) * row.dx / double(n_sub),
-                                        row.y0 + (double(sy) + 0.5) * row.dy / double(n_sub),
-                                        row.zsign, wo)) {
+                                double w[3];
+                                if (!MsSubDirection(row.x0, row.y0, row.dx, row.dy, row.zsign,
+                                                    int(n_sub), int(sx), int(sy), w)) {
                                     continue;
                                 }
+                                const V3 wo{w[0], w[1], w[2]};
                                 const std::size_t k = sy * n_sub + sx;
                                 for (std::size_t l = 0; l < n_lambda; ++l) {
                                     const double c1 = lit.k[3 * l], c2 = lit.k[3 * l + 1 + side];
@@ -1000,8 +999,12 @@ struct WaveSolver::Impl::SliceContext {
     // The directions of a bin: n×n points on a regular lattice inside it
     // (direction cosines); false for those outside the unit disk.
     static bool SubDirection(const BinBox& box, int n_sub, int sx, int sy, V3& wo) {
-        return FromCosines(box.x0 + (sx + 0.5) * box.dx / n_sub,
-                           box.y0 + (sy + 0.5) * box.dy / n_sub, box.zsign, wo);
+        double w[3];
+        if (!MsSubDirection(box.x0, box.y0, box.dx, box.dy, box.zsign, n_sub, sx, sy, w)) {
+            return false;
+        }
+        wo = {w[0], w[1], w[2]};
+        return true;
     }
 };
 
@@ -1875,9 +1878,7 @@ void WaveSolver::Impl::IntegrateMonteCarlo(SliceContext& c, int n_sub, std::uint
                     for (int sy = 0; sy < n_sub; ++sy) {
                         for (int sx = 0; sx < n_sub; ++sx) {
                             const std::size_t d = std::size_t(sy * n_sub + sx);
-                            inside[d] = FromCosines(box.x0 + (sx + 0.5) * box.dx / n_sub,
-                                                    box.y0 + (sy + 0.5) * box.dy / n_sub, box.zsign,
-                                                    dirs[d]);
+                            inside[d] = SliceContext::SubDirection(box, n_sub, sx, sy, dirs[d]);
                         }
                     }
                     std::fill(sum.begin(), sum.end(), cd(0.0, 0.0));

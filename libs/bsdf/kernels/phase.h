@@ -184,6 +184,21 @@ typedef struct {
     ms_phase_i32 n_sub, n_lambda, n_facets, lattice;
 } MsWaveParams;
 
+/* Direction (sx, sy) of the n_sub × n_sub lattice inside a bin of lower-left
+ * corner (x0, y0) and size (dx, dy) in direction cosines, in hemisphere
+ * zsign: w = its unit vector. 0 (w untouched) outside the unit disk. */
+MS_PHASE_INLINE int MsSubDirection(double x0, double y0, double dx, double dy, double zsign,
+                                   int n_sub, int sx, int sy, double* w) {
+    const double x = x0 + (sx + 0.5) * dx / n_sub;
+    const double y = y0 + (sy + 0.5) * dy / n_sub;
+    const double r2 = x * x + y * y;
+    if (r2 >= 1.0) return 0;
+    w[0] = x;
+    w[1] = y;
+    w[2] = zsign * sqrt(1.0 - r2);
+    return 1;
+}
+
 /* The Kirchhoff amplitudes of a facet toward ωo, s and p: A + B·mo, mo = m·ωo. */
 MS_PHASE_INLINE void MsAmplitudeAt(MsWaveAmplitude amp, double mo, MsCx* a_s, MsCx* a_p) {
     *a_s = MsCxAdd(amp.a_s, MsCxScale(amp.b_s, mo));

@@ -59,12 +59,11 @@ __kernel void wave_rows(const MsWaveParams params, __global const MsWaveFacet* f
     const uint r = id / n_lambda / (n_sub * n_sub);
     const MsWaveRow row = rows[r];
     const uint sx = k % n_sub, sy = k / n_sub;
-    const double x = row.x0 + ((double)sx + 0.5) * row.dx / (double)n_sub;
-    const double y = row.y0 + ((double)sy + 0.5) * row.dy / (double)n_sub;
-    const double r2 = x * x + y * y;
+    double w[3];
     MsCx sum_s = MsCxMake(0.0, 0.0), sum_p = MsCxMake(0.0, 0.0);
-    if (r2 < 1.0) {
-        const double wz = row.zsign * sqrt(1.0 - r2);
+    if (MsSubDirection(row.x0, row.y0, row.dx, row.dy, row.zsign, (int)n_sub, (int)sx, (int)sy,
+                       w)) {
+        const double x = w[0], y = w[1], wz = w[2];
         const uint side = row.reflection ? 0u : 1u;
         const double c1 = kf[3 * l], c2 = kf[3 * l + 1 + side];
         const double qx = c1 * params.wi[0] + c2 * x;
