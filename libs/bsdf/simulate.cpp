@@ -208,17 +208,28 @@ class Notes {
 // none. The energy terms take the wave result's reflected and transmitted
 // direct fractions; in WS what the first bounce does not send out (higher
 // orders, masked light) counts as not traced.
-void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
-                   const SimulationOptions& options, BackendKind backend, BsdfTable& table,
-                   Notes& notes) {
+// The wave-optics first bounce as planned before any tracing, so that a
+// run no integrator can afford is refused before work (WaveSolver::Plan).
+struct WaveStage {
+    std::unique_ptr<detail::WaveSolver> solver;
+    detail::WavePlan plan;
+    std::string sums_on;  // where the phasor sums run
+};
+
+WaveStage PlanWaveOptics(const detail::TraceScene& scene, const Material& material,
+                         const SimulationOptions& options, BackendKind backend,
+                         const BsdfTable& table, Notes& notes) {
+    WaveStage stage;
     std::unique_ptr<detail::WaveKernel> kernel;
     if (backend == BackendKind::kOpenCl)
         kernel = detail::MakeOpenClWaveKernel(options.opencl_device);
-    const std::string sums_on = kernel ? "OpenCL, " + kernel->device() : std::string("the host");
-    const detail::WaveSolver solver(scene, material, options.wave, options.threads,
-                                    std::move(kernel));
-    const detail::WavePlan plan =
-        solver.Plan(table.wavelengths_nm, table.grid, options.samples, table.incident);
+    stage.sums_on = kernel ? "OpenCL, " + kernel->device() : std::string("the host");
+    stage.solver = std::make_unique<detail::WaveSolver>(scene, material, options.wave,
+                                                        options.threads, std::move(kernel));
+    stage.plan =
+        stage.solver->Plan(table.wavelengths_nm, table.grid, options.samples, table.incident);
+    const detail::WavePlan& plan = stage.plan;
+    const std::string& sums_on = stage.sums_on;
     const double sigma = options.wave.coherence_sigma_um;
     notes.push_back(fmt::format(
         "wave optics: first bounce by the Kirchhoff integrals (C5 Eqs 17-18), {}; {}",
@@ -254,6 +265,13 @@ void AddWaveOptics(const detail::TraceScene& scene, const Material& material,
             "clamped at 0; the standard error per bin falls as 1/sqrt(samples)); {} (pilot)",
             plan.updates, predicted));
     }
+    return stage;
+}
+
+void AddWaveOptics(const WaveStage& stage, const SimulationOptions& options, BsdfTable& table,
+                   Notes& notes) {
+    const detail::WaveSolver& solver = *stage.solver;
+    const detail::WavePlan& plan = stage.plan;
     const std::size_t n_lambda = table.wavelengths_nm.size();
     const bool ws = options.mode == Mode::kWS;
     double worst_gain = 0.0, worst_noise = 0.0, worst_lost = 0.0, worst_seconds = 0.0;
@@ -626,12 +644,15 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
             options.samples, max_passes, grid, grid, max_passes * per_pass));
     }
 
-    // Where wave optics is known to fail here: said before the work.
+    // Where wave optics is known to fail here, and how its first bounce
+    // will be integrated (or that it cannot be): said before the work.
+    WaveStage wave;
     if (wave_mode) {
         for (const std::string& w :
              detail::AnalyzeChecked(mesh, material, options, false).warnings) {
             notes.push_back("warning: " + w);
         }
+        wave = PlanWaveOptics(scene, material, options, choice.kind, table, notes);
     }
 
     BsdfMetadata& meta = table.metadata;
@@ -804,9 +825,7 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
         }
     }
 
-    if (wave_mode) {
-        AddWaveOptics(scene, material, options, choice.kind, table, notes);
-    }
+    if (wave_mode) AddWaveOptics(wave, options, table, notes);
 
     // Warnings the user should see: where the method's assumptions fail.
     double worst_missed = 0.0, worst_depth = 0.0, worst_side = 0.0;

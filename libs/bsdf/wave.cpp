@@ -2147,7 +2147,9 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
     plan.mc.seconds = double(samples) / kSampleRate / threads;
     plan.mc.error = INFINITY;
     double mc_factor = INFINITY;  // the samples Monte Carlo needs for the target, over the run's
+    bool piloted = false;
     auto pilot = [&] {
+        piloted = true;
         // Every k-th active bin (at most 512), 64 updates per direction: the
         // per-bin noise floor φ (variance of the phasor means) falls as
         // 1/updates, and |I|²'s standard error is about √(2fφ + φ²).
@@ -2207,6 +2209,10 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
             }
             auto describe = [&](std::string_view name, const WaveEstimate& e) {
                 if (!e.available) return fmt::format("{}: {}", name, e.unavailable);
+                if (&e == &plan.mc && !piloted) {
+                    return fmt::format("{}: {} a slice (not piloted: no faster than the others)",
+                                       name, Seconds(e.seconds));
+                }
                 return fmt::format("{}: {} a slice, error {}", name, Seconds(e.seconds),
                                    std::isfinite(e.error) ? fmt::format("{:.2g}", e.error)
                                                           : std::string("unbounded"));
@@ -2216,7 +2222,8 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
                 describe(fmt::format("mc at {} samples", samples), plan.mc));
             if (!best || best->seconds > o.time_budget_s) {
                 const std::string mc_needs =
-                    std::isfinite(mc_factor)
+                    !piloted ? std::string("Monte Carlo is slower still at these samples")
+                    : std::isfinite(mc_factor)
                         ? fmt::format("Monte Carlo would need about {:.3g} samples a slice ({})",
                                       mc_factor * double(samples),
                                       Seconds(plan.mc.seconds * mc_factor))

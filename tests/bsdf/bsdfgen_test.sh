@@ -29,6 +29,8 @@ grep -q "theta_i = 45" "$work/slice.err" || fail "slice did not pick the nearest
     fail "WS run: $(cat "$work/ws.err")"
 grep -q "Kirchhoff" "$work/ws.err" || fail "WS log does not name the model: $(cat "$work/ws.err")"
 "$tool" info --json "$work/ws.bsdf" >"$work/ws.json"
+"$tool" info "$work/ws.bsdf" | grep -q "wave optics: measured:" ||
+    fail "info does not record the integrator's measured cost"
 grep -q '"wavelength_nm": 450' "$work/ws.json" || fail "400:600:2 did not give 450 and 550 nm"
 grep -q '"reflected_direct": 0.50' "$work/ws.json" ||
     grep -q '"reflected_direct": 0.49' "$work/ws.json" ||
@@ -83,6 +85,10 @@ expect_invalid "give depth or blaze, not both" --generate grating:profile=blazed
 expect_invalid "profile 'square' is unknown" --generate grating:profile=square
 expect_invalid "chords = 2.5 is not a whole number" --generate grating:chords=2.5
 expect_invalid "duty = 1.5 is out of range" --generate grating:profile=binary,duty=1.5
+expect_invalid "no integrator is predicted" --generate hemispheres --mode WM --res 16 \
+    --wavelengths 555 --time-budget 0.000001
+expect_invalid "--integrator orders needs a periodic tile" --generate hemispheres --mode WS \
+    --res 16 --wavelengths 555 --boundary open --integrator orders
 expect_invalid "does not tile" --geometry "$work/square.obj" --boundary periodic
 expect_invalid "orientation" --geometry "$work/flipped.obj"
 # An output that cannot be written is reported (exit 3) before any tracing.

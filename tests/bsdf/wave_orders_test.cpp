@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -198,6 +199,18 @@ TEST(WaveOrders, AutoPicksAnExactIntegratorOrRefuses) {
         const std::string what = e.what();
         EXPECT_NE(what.find("no integrator is predicted"), std::string::npos) << what;
         EXPECT_NE(what.find("--res"), std::string::npos) << what;
+    }
+
+    // WM: refused before its path tracing (2e8 paths would take minutes).
+    {
+        bs::SimulationOptions wm = o;
+        wm.mode = bs::Mode::kWM;
+        wm.samples = 200'000'000;
+        const auto start = std::chrono::steady_clock::now();
+        EXPECT_THROW(bs::Simulate(mesh, bs::Material::Parse("dielectric:1.5"), wm),
+                     microscatter::InvalidArgument);
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                  30.0);
     }
 
     // Open, 0.5 s: the facet integral is predicted slower, Monte Carlo noisy.
