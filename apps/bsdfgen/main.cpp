@@ -351,8 +351,8 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
                   "bins between from their neighbours where those agree (about 3x fewer rays, "
                   "an error of a few 1e-3 at silhouettes)");
     cmd->add_option("--subsamples", a.subsamples,
-                    "WS/WM facet integral: directions per bin axis (0: from the window's "
-                    "angular scale)")
+                    "WS/WM: directions per bin axis (0: from the window's angular scale, at "
+                    "most 8 for the facet integral and 32 for orders)")
         ->capture_default_str();
     cmd->add_option("--samples", a.samples, "paths per slice (at most; e.g. 5e6)")
         ->capture_default_str();
