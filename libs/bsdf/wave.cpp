@@ -365,6 +365,28 @@ V3 BinCentre(const BinBox& box) {
     return ClampedDirection(box.x0 + 0.5 * box.dx, box.y0 + 0.5 * box.dy, box.zsign);
 }
 
+// Corner phases θ(v) and e^{iθ(v)} of a set of facets, computed once per
+// vertex and evaluation (a direction and wavelength, or an order's node) and
+// shared by the facets that meet there, so that the facet integral needs no
+// sincos per facet: Next() starts an evaluation, Ensure(v, phase) fills
+// vertex v's the first time it is asked for in it.
+struct CornerPhases {
+    std::vector<double> theta;
+    std::vector<MsCx> phasor;
+    std::vector<std::uint64_t> stamp;
+    std::uint64_t current = 0;
+    explicit CornerPhases(std::size_t vertices)
+        : theta(vertices), phasor(vertices), stamp(vertices, 0) {}
+    void Next() { ++current; }
+    template <typename Phase>
+    void Ensure(std::uint32_t v, Phase&& phase) {
+        if (stamp[v] == current) return;
+        stamp[v] = current;
+        theta[v] = phase(v);
+        phasor[v] = MsCxPolar(theta[v]);
+    }
+};
+
 }  // namespace
 
 struct WaveSolver::Impl {
@@ -791,10 +813,7 @@ struct WaveSolver::Impl {
                 [&](const tbb::blocked_range<std::size_t>& range) {
                     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
                     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-                    std::vector<double> theta(vertices.size());
-                    std::vector<MsCx> phasor(vertices.size());
-                    std::vector<std::uint64_t> stamp(vertices.size(), 0);
-                    std::uint64_t current = 0;
+                    CornerPhases cp(vertices.size());
                     std::vector<cd> amp_s, amp_p;
                     for (std::size_t r = range.begin(); r != range.end(); ++r) {
                         const MsWaveRow& row = work.rows[r];
@@ -831,13 +850,10 @@ struct WaveSolver::Impl {
                                     // The corners' phases theta = phase(v) for the
                                     // listed facets (each vertex once).
                                     auto phases = [&](auto&& phase) {
-                                        ++current;
+                                        cp.Next();
                                         for (std::size_t idx = 0; idx < count; ++idx) {
                                             for (std::uint32_t v : corners[list[idx]]) {
-                                                if (stamp[v] == current) continue;
-                                                stamp[v] = current;
-                                                theta[v] = phase(v);
-                                                phasor[v] = MsCxPolar(theta[v]);
+                                                cp.Ensure(v, phase);
                                             }
                                         }
                                     };
@@ -850,9 +866,9 @@ struct WaveSolver::Impl {
                                             const MsWaveFacet& f = lit.facets[list[idx]];
                                             const auto& c = corners[list[idx]];
                                             const cd total = FromMs(MsFacetTerm(
-                                                theta[c[0]], theta[c[1]], theta[c[2]], phasor[c[0]],
-                                                phasor[c[1]], phasor[c[2]], f.envelope, f.ge1,
-                                                f.ge2, f.exp1, f.exp2, window));
+                                                cp.theta[c[0]], cp.theta[c[1]], cp.theta[c[2]],
+                                                cp.phasor[c[0]], cp.phasor[c[1]], cp.phasor[c[2]],
+                                                f.envelope, f.ge1, f.ge2, f.exp1, f.exp2, window));
                                             sum_s += amp_s[idx] * total;
                                             sum_p += amp_p[idx] * total;
                                         }
@@ -935,7 +951,7 @@ struct WaveSolver::Impl {
                              std::uint64_t key) const;
     // The reciprocal-lattice orders that reach a slice's bins, per wavelength
     // and side, with their interpolation nodes (IntegrateOrders).
-    OrderSet EnumerateOrders(const SliceContext& c, double tolerance, double z_half) const;
+    OrderSet EnumerateOrders(const SliceContext& c) const;
     void Finish(SliceContext& c) const;
 };
 
@@ -970,6 +986,9 @@ struct WaveSolver::Impl::SliceContext {
     std::vector<std::vector<double>> masked_bins, noise_bins;  // [l][b]
     std::atomic<std::uint64_t> rays{0}, evaluations{0};
 
+    // The result's arrays, zeroed (Prepare leaves them empty: the plan
+    // enumerates orders without them).
+    void AllocateResult();
     bool Reflection(const BinBox& box) const { return (box.zsign > 0.0) == upper_refl; }
     // Q = c1·ωi + c2·ωo (kernels/phase.h's k): c1 = −k0 n1, c2 = −k0 n_o.
     double C1(std::size_t l) const { return -bands[l].k0 * bands[l].n1; }
@@ -1033,15 +1052,18 @@ void WaveSolver::Impl::Prepare(SliceContext& c, const IncidentDirection& inciden
     c.w2 = WindowPower();
     c.eps = double(scene.eps);
     c.reach = Sigma() > 0.0 ? 4.3 / Sigma() : 0.0;
-    const std::size_t n = c.n_lambda, bins = grid.bin_count();
-    c.out.f.assign(n, std::vector<double>(bins, 0.0));
-    c.out.standard_error.assign(n, std::vector<double>(bins, 0.0));
-    c.out.coherent.assign(n, std::vector<double>(bins, 0.0));
-    c.out.reflected.assign(n, 0.0);
-    c.out.transmitted.assign(n, 0.0);
-    c.out.noise.assign(n, 0.0);
-    c.masked_geometric.assign(n, 0.0);
-    c.masked_bins.assign(n, std::vector<double>(bins, 0.0));
+}
+
+void WaveSolver::Impl::SliceContext::AllocateResult() {
+    const std::size_t n = n_lambda, count = grid->bin_count();
+    out.f.assign(n, std::vector<double>(count, 0.0));
+    out.standard_error.assign(n, std::vector<double>(count, 0.0));
+    out.coherent.assign(n, std::vector<double>(count, 0.0));
+    out.reflected.assign(n, 0.0);
+    out.transmitted.assign(n, 0.0);
+    out.noise.assign(n, 0.0);
+    masked_geometric.assign(n, 0.0);
+    masked_bins.assign(n, std::vector<double>(count, 0.0));
 }
 
 // Φ1_msk of C5 Eq 20: adds to masked_geometric what geometric optics' first
@@ -1437,11 +1459,15 @@ struct WaveSolver::Impl::OrderSet {
     double worst_bound = 0.0;  // the largest interpolation bound (relative to Σ|c|)
     static constexpr int kMaxNodes = 48;
     static constexpr std::size_t kSums = 16;  // per node: seen s, p; masked s, p; each A, B·m
+    // Each order's Chebyshev nodes, the fewest whose bound (relative to the
+    // order's Σ|c|) is within tolerance for heights within ±z_half, and
+    // where its sums start.
+    void AssignNodes(double tolerance, double z_half);
+    // The most orders of one wavelength and side.
+    std::size_t MostPerBand() const;
 };
 
-WaveSolver::Impl::OrderSet WaveSolver::Impl::EnumerateOrders(const SliceContext& c,
-                                                             double tolerance,
-                                                             double z_half) const {
+WaveSolver::Impl::OrderSet WaveSolver::Impl::EnumerateOrders(const SliceContext& c) const {
     OrderSet set;
     const OutgoingGrid& grid = *c.grid;
     const double gx0 = 2.0 * M_PI / cell_w, gy0 = 2.0 * M_PI / cell_h;
@@ -1479,17 +1505,8 @@ WaveSolver::Impl::OrderSet WaveSolver::Impl::EnumerateOrders(const SliceContext&
                     const double qb = c1 * c.wi.z + c2 * zsign * std::sqrt(1.0 - r_max * r_max);
                     o.q_mid = 0.5 * (qa + qb);
                     o.q_half = 0.5 * std::abs(qa - qb);
-                    const double x = o.q_half * z_half;
-                    double bound = x;  // n = 1
-                    while (bound > tolerance && o.nodes < OrderSet::kMaxNodes) {
-                        ++o.nodes;
-                        bound *= x / (2.0 * o.nodes);
-                    }
-                    set.worst_bound = std::max(set.worst_bound, bound);
                     const double shrink = r > 0.9999 ? 0.9999 / r : 1.0;
                     o.ref_bin = BinOf(grid, ux * shrink, uy * shrink, zsign);
-                    o.first = set.nodes;
-                    set.nodes += std::size_t(o.nodes);
                     map.index[std::size_t((j - map.j0) * map.ni + (i - map.i0))] =
                         std::int32_t(set.orders.size());
                     set.orders.push_back(o);
@@ -1498,6 +1515,32 @@ WaveSolver::Impl::OrderSet WaveSolver::Impl::EnumerateOrders(const SliceContext&
         }
     }
     return set;
+}
+
+void WaveSolver::Impl::OrderSet::AssignNodes(double tolerance, double z_half) {
+    nodes = 0;
+    worst_bound = 0.0;
+    for (Order& o : orders) {
+        const double x = o.q_half * z_half;
+        double bound = x;  // n = 1
+        o.nodes = 1;
+        while (bound > tolerance && o.nodes < kMaxNodes) {
+            ++o.nodes;
+            bound *= x / (2.0 * o.nodes);
+        }
+        worst_bound = std::max(worst_bound, bound);
+        o.first = nodes;
+        nodes += std::size_t(o.nodes);
+    }
+}
+
+std::size_t WaveSolver::Impl::OrderSet::MostPerBand() const {
+    std::vector<std::size_t> count(maps.size(), 0);
+    std::size_t most = 0;
+    for (const Order& o : orders) {
+        most = std::max(most, ++count[o.l * 2 + (o.reflection ? 0 : 1)]);
+    }
+    return most;
 }
 
 namespace {
@@ -1543,7 +1586,8 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
         z_max = std::max(z_max, v.z);
     }
     const double z_c = 0.5 * (z_min + z_max), z_half = 0.5 * (z_max - z_min);
-    const OrderSet set = EnumerateOrders(c, tolerance, z_half);
+    OrderSet set = EnumerateOrders(c);
+    set.AssignNodes(tolerance, z_half);
     constexpr std::size_t kSums = OrderSet::kSums;
 
     // Visibility toward every bin's centre, as the facet integral takes it:
@@ -1625,10 +1669,8 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
                 [&](const tbb::blocked_range<std::size_t>& range) {
                     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
                     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-                    std::vector<double> theta(lit.vertices.size());
-                    std::vector<MsCx> phasor(lit.vertices.size());
-                    std::vector<std::uint64_t> stamp(lit.vertices.size(), 0);
-                    std::uint64_t current = 0, count = 0;
+                    CornerPhases cp(lit.vertices.size());
+                    std::uint64_t count = 0;
                     for (std::size_t oi = range.begin(); oi != range.end(); ++oi) {
                         const OrderSet::Order& o = set.orders[oi];
                         const std::int64_t ref = row_of[o.ref_bin];
@@ -1636,7 +1678,10 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
                         const std::uint8_t* row = flags.data() + std::size_t(ref) * n_facets;
                         for (int k = 0; k < o.nodes; ++k) {
                             const double q = node_q(o, k);
-                            ++current;
+                            auto vertex_phase = [&](std::uint32_t v) {
+                                return phase(o, q, lit.vertices[v]);
+                            };
+                            cp.Next();
                             MsCx* acc = sums.data() + (o.first + std::size_t(k)) * kSums;
                             for (std::size_t f = 0; f < n_facets; ++f) {
                                 if (row[f] == 0) continue;
@@ -1645,13 +1690,9 @@ void WaveSolver::Impl::IntegrateOrders(SliceContext& c, int n_sub, double tolera
                                 MsCx p[3];
                                 for (int v = 0; v < 3; ++v) {
                                     const std::uint32_t id = corner[std::size_t(v)];
-                                    if (stamp[id] != current) {
-                                        stamp[id] = current;
-                                        theta[id] = phase(o, q, lit.vertices[id]);
-                                        phasor[id] = MsCxPolar(theta[id]);
-                                    }
-                                    t[v] = theta[id];
-                                    p[v] = phasor[id];
+                                    cp.Ensure(id, vertex_phase);
+                                    t[v] = cp.theta[id];
+                                    p[v] = cp.phasor[id];
                                 }
                                 accumulate(o, f, row[f], 1.0, t, p, acc);
                                 ++count;
@@ -2117,14 +2158,10 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
             // The tolerance per order: N orders of a band with errors ε·Σ|c|
             // each (Σ_G |T_G|² ~ (Σ|c|)² by Parseval) leave a relative L2
             // error of about ε·√N; a quarter of the target.
-            const Impl::OrderSet first = s.EnumerateOrders(c, 1.0, 0.0);
-            double per_band = 1.0;
-            std::vector<double> count(first.maps.size(), 0.0);
-            for (const auto& od : first.orders) {
-                per_band = std::max(per_band, ++count[od.l * 2 + (od.reflection ? 0 : 1)]);
-            }
+            Impl::OrderSet set = s.EnumerateOrders(c);
+            const double per_band = double(std::max<std::size_t>(1, set.MostPerBand()));
             const double tolerance = 0.25 * o.target_error / std::sqrt(per_band);
-            const Impl::OrderSet set = s.EnumerateOrders(c, tolerance, 0.5 * (z_max - z_min));
+            set.AssignNodes(tolerance, 0.5 * (z_max - z_min));
             const double evaluations = double(set.nodes) * facets;
             const double rays = double(c.bins.size()) * facets;
             const double seconds = (evaluations / kOrderRate + rays / kRayRate) / threads;
@@ -2155,6 +2192,7 @@ WavePlan WaveSolver::Plan(const std::vector<double>& wavelengths_nm, const Outgo
         // 1/updates, and |I|²'s standard error is about √(2fφ + φ²).
         Impl::SliceContext c;
         s.Prepare(c, incident.front(), wavelengths_nm, grid);
+        c.AllocateResult();
         const std::size_t stride = std::max<std::size_t>(1, c.bins.size() / 512);
         std::vector<std::size_t> subset;
         for (std::size_t k = 0; k < c.bins.size(); k += stride) subset.push_back(c.bins[k]);
@@ -2258,6 +2296,7 @@ WaveSlice WaveSolver::Compute(const WavePlan& plan, const IncidentDirection& inc
     const auto start = Clock::now();
     Impl::SliceContext c;
     s.Prepare(c, incident, wavelengths_nm, grid);
+    c.AllocateResult();
     switch (plan.integrator) {
         case WaveIntegrator::kFacet:
             s.IntegrateFacets(c, plan.subsamples, progress);
