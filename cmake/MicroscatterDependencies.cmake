@@ -21,6 +21,8 @@ find_package(TBB REQUIRED)
 # bsdf: Embree traces rays on the CPU and builds the BVH the OpenCL kernels
 # traverse; OpenCL (ICD loader; PoCL provides a CPU device) is optional.
 find_package(embree 3 REQUIRED)
+# bsdf: reads the XML BSDFs it exports (Radiance / WINDOW Klems matrices).
+find_package(pugixml REQUIRED)
 if(MICROSCATTER_ENABLE_OPENCL)
   find_package(OpenCL REQUIRED)
 endif()

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "export_command.h"
 #include "microscatter/bsdf/analyze.h"
 #include "microscatter/bsdf/file.h"
 #include "microscatter/bsdf/pictures.h"
@@ -303,6 +304,7 @@ struct RunArgs {
     int max_depth = 100, threads = 0;
     double crease = 30.0;
     std::string output, pictures;
+    std::vector<std::string> exports;
     bool json = false, quiet = false;
 };
 
@@ -323,7 +325,7 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
                     "NTHETAxNPHI grid of incident bins instead of the lists (the thesis: 75x300)");
     cmd->add_option("--incident-basis", a.incident_basis,
                     "the patch centres of an angle basis instead: klems-full (145), klems-half "
-                    "(77), klems-quarter (41)");
+                    "(73), klems-quarter (41)");
     cmd->add_option("--side", a.side, "light from above, below (inside the material) or both")
         ->capture_default_str();
     cmd->add_option("--res", a.res, "outgoing bins per hemisphere: N or WxH (C5 Eq 11)")
@@ -388,6 +390,9 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
     cmd->add_option("--threads", a.threads, "Embree threads (0: all)")->capture_default_str();
     cmd->add_option("-o,--output", a.output, "BSDF file to write (.bsdf, an OpenEXR file)");
     cmd->add_option("--pictures", a.pictures, "folder for PNG pictures of every slice");
+    cmd->add_option("--export", a.exports,
+                    "also write FORMAT:PATH beside the result (repeatable; formats as in "
+                    "'bsdfgen export': radiance-klems, merl), checked before the work");
     cmd->add_flag("--json", a.json, "print the result's summary as JSON");
     cmd->add_flag("--quiet", a.quiet, "no progress bar");
 }
@@ -544,6 +549,10 @@ bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
         a.geometry.empty() ? GenerateFromSpec(a.generate) : mg::ReadMesh(a.geometry);
     // Simulate validates the mesh before any work (ValidateGeometry).
     bs::SimulationOptions options = base;
+    // Exports are checked against the incident directions before any work.
+    bs::ExportOptions export_options;
+    const auto exports =
+        bsdfgen::PlanExports(a.exports, options.incident, a.incident_basis, &export_options);
     std::cerr << fmt::format(
         "bsdfgen: {} ({} triangles, {:.3g} x {:.3g} um), {}, mode {}, {} "
         "slice direction{}, {} samples each at most\n",
@@ -578,6 +587,7 @@ bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
         std::cerr << fmt::format("bsdfgen: wrote {} ({} slices, {:.1f} s)\n", a.output,
                                  table.slices.size(), Seconds(start));
     }
+    bsdfgen::WriteExports(exports, table, export_options);
     if (!a.pictures.empty()) {
         const std::string stem =
             a.output.empty() ? "slice" : std::filesystem::path(a.output).stem().string();
@@ -661,8 +671,11 @@ int main(int argc, char** argv) {
 
     std::string info_path;
     bool info_json = false;
-    auto* info = app.add_subcommand("info", "Per slice: incidence, energy terms, errors, cost");
-    info->add_option("file", info_path, "BSDF file")->required();
+    auto* info = app.add_subcommand(
+        "info",
+        "Per slice: incidence, energy terms, errors, cost; for an exported file (Radiance XML, "
+        "MERL), what its loader sees");
+    info->add_option("file", info_path, "BSDF file, or a file bsdfgen export wrote")->required();
     info->add_flag("--json", info_json, "machine-readable output");
 
     std::string demo_dir = "out/demo/bsdfgen";
@@ -679,6 +692,11 @@ int main(int argc, char** argv) {
         "Which mode (GS, GM, WS, WM) a surface needs, and why: its scales against the "
         "wavelengths and the coherence area, and the weight of multiple scattering");
     AddRunOptions(analyze, analyze_args);
+
+    bsdfgen::ExportArgs export_args;
+    auto* exporter = app.add_subcommand(
+        "export", "Write a BSDF file in a renderer's format: Radiance / WINDOW XML, MERL");
+    bsdfgen::AddExportOptions(exporter, export_args);
 
     auto* devices = app.add_subcommand("devices", "List the OpenCL devices --device can name");
 
@@ -749,7 +767,10 @@ int main(int argc, char** argv) {
             std::cerr << fmt::format(
                 "bsdfgen: wrote {} (slice theta_i = {} deg, phi_i = {} deg{})\n", slice_out,
                 d.theta_deg, d.phi_deg, d.from_below ? ", from below" : "");
+        } else if (exporter->parsed()) {
+            bsdfgen::RunExport(export_args);
         } else if (info->parsed()) {
+            if (!info_json && bsdfgen::InfoOnExportedFile(info_path)) return;
             const bs::BsdfTable table = bs::ReadBsdfSummary(info_path);
             if (info_json) {
                 ms::cli::PrintJson(TableJson(table));

@@ -13,8 +13,11 @@ set(bsdf_sources
     embree_scene.cpp
     embree_backend.cpp
     wave.cpp
-    analyze.cpp)
-set(bsdf_private_deps embree microscatter::spectral TBB::tbb PkgConfig::OIIO fmt::fmt nlohmann_json::nlohmann_json)
+    analyze.cpp
+    klems.cpp
+    merl.cpp
+    export.cpp)
+set(bsdf_private_deps embree microscatter::spectral TBB::tbb PkgConfig::OIIO fmt::fmt nlohmann_json::nlohmann_json pugixml::pugixml)
 if(MICROSCATTER_ENABLE_OPENCL)
   list(APPEND bsdf_sources opencl_backend.cpp)
   list(APPEND bsdf_private_deps OpenCL::OpenCL)

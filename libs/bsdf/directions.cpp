@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "microscatter/bsdf/klems.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/strings.h"
 
@@ -138,34 +139,19 @@ std::vector<IncidentDirection> IncidentGrid(int n_theta, int n_phi, bool from_be
 }
 
 std::vector<IncidentDirection> KlemsBasis(std::string_view name, bool from_below) {
-    // Radiance bsdf_m.c (via ../../shared/REFERENCES.md): band boundaries (deg)
-    // and azimuth divisions per band.
-    struct Basis {
-        std::string_view name;
-        std::vector<double> theta;
-        std::vector<int> phi;
-    };
-    static const Basis kBases[] = {
-        {"klems-full", {0, 5, 15, 25, 35, 45, 55, 65, 75, 90}, {1, 8, 16, 20, 24, 24, 24, 16, 12}},
-        {"klems-half", {0, 6.5, 19.5, 32.5, 45.5, 58.5, 71.5, 90}, {1, 8, 12, 16, 20, 12, 8}},
-        {"klems-quarter", {0, 9, 27, 45, 63, 90}, {1, 8, 12, 12, 8}},
-    };
     const std::string lower = ToLower(name);
-    for (const Basis& b : kBases) {
-        if (lower != b.name) continue;
-        std::vector<IncidentDirection> out;
-        for (std::size_t band = 0; band < b.phi.size(); ++band) {
-            const double theta = band == 0 ? 0.0 : 0.5 * (b.theta[band] + b.theta[band + 1]);
-            for (int j = 0; j < b.phi[band]; ++j) {
-                out.push_back(IncidentDirection{theta, 360.0 * j / b.phi[band], from_below});
-            }
-        }
-        return out;
+    if (lower.rfind("klems-", 0) != 0) {
+        throw InvalidArgument(fmt::format(
+            "unknown angle basis '{}': allowed klems-full (145 directions), klems-half (73), "
+            "klems-quarter (41)",
+            name));
     }
-    throw InvalidArgument(fmt::format(
-        "unknown angle basis '{}': allowed klems-full (145 directions), klems-half (77), "
-        "klems-quarter (41)",
-        name));
+    const KlemsAngleBasis& basis = FindKlemsBasis(lower);
+    std::vector<IncidentDirection> out;
+    for (std::size_t p = 0; p < basis.size(); ++p) {
+        out.push_back(IncidentDirection{basis.CentreTheta(p), basis.CentrePhi(p), from_below});
+    }
+    return out;
 }
 
 std::vector<double> ParseAngleList(std::string_view text, std::string_view field) {

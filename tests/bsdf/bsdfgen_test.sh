@@ -59,6 +59,31 @@ set -e
 grep -q "wave-optics modes" "$work/term.err" || fail "--term coherent message: $(cat "$work/term.err")"
 [ ! -e "$work/none.png" ] || fail "--term coherent of a GS file wrote a picture"
 
+# Export: a Klems run writes its Radiance XML in one go; export and info read
+# it back; what a format cannot hold is refused before anything is written.
+"$tool" run --generate flat --material mirror:0.5 --incident-basis klems-quarter --res 16 \
+    --samples 1024 --quiet -o "$work/klems.bsdf" --export "radiance-klems:$work/klems.xml" \
+    >/dev/null 2>"$work/klems.err" || fail "run --export: $(cat "$work/klems.err")"
+"$tool" info "$work/klems.xml" >"$work/klems.txt" || fail "info on the XML"
+grep -q "LBNL/Klems Quarter" "$work/klems.txt" || fail "info XML: $(cat "$work/klems.txt")"
+grep -q "Reflection Back .*mean 0.5000" "$work/klems.txt" || fail "info XML energy: $(cat "$work/klems.txt")"
+"$tool" export "$work/klems.bsdf" --format radiance-klems --basis quarter -o "$work/again.xml" \
+    2>/dev/null || fail "export"
+cmp -s <(grep -v "^<!--" "$work/klems.xml") <(grep -v "^<!--" "$work/again.xml") ||
+    fail "run --export and export differ"
+set +e
+"$tool" export "$work/flat.bsdf" --format radiance-klems -o "$work/no.xml" 2>"$work/exp.err"
+rc=$?
+"$tool" export "$work/klems.bsdf" --format merl -o "$work/no.binary" 2>>"$work/exp.err"
+rc2=$?
+"$tool" info "$work/run.txt" >/dev/null 2>>"$work/exp.err"
+rc3=$?
+set -e
+[ "$rc" -eq 1 ] && [ "$rc2" -eq 1 ] && [ "$rc3" -eq 1 ] || fail "export refusals: $rc $rc2 $rc3"
+grep -q "incident-basis klems-full" "$work/exp.err" || fail "Klems refusal: $(cat "$work/exp.err")"
+grep -q "isotropic reflection only" "$work/exp.err" || fail "MERL refusal: $(cat "$work/exp.err")"
+[ ! -e "$work/no.xml" ] && [ ! -e "$work/no.binary" ] || fail "a refused export wrote a file"
+
 # Bad input: exit 1, a message naming the problem, the old output untouched.
 cp "$work/flat.bsdf" "$work/keep.bsdf"
 expect_invalid() {
@@ -89,6 +114,11 @@ expect_invalid "no integrator is predicted" --generate hemispheres --mode WM --r
     --wavelengths 555 --time-budget 0.000001
 expect_invalid "--integrator orders needs a periodic tile" --generate hemispheres --mode WS \
     --res 16 --wavelengths 555 --boundary open --integrator orders
+expect_invalid "isotropic reflection only" --generate flat --incident-basis klems-quarter \
+    --export "merl:$work/x.binary"
+expect_invalid "a Klems matrix needs every patch" --generate flat --theta-i 0,30 \
+    --export "radiance-klems:$work/x.xml"
+expect_invalid "expected FORMAT:PATH" --generate flat --export "$work/x.xml"
 expect_invalid "does not tile" --geometry "$work/square.obj" --boundary periodic
 expect_invalid "orientation" --geometry "$work/flipped.obj"
 # An output that cannot be written is reported (exit 3) before any tracing.

@@ -67,7 +67,7 @@ TEST(Directions, GridsAndLists) {
 
 TEST(Directions, KlemsBasesHaveTheirPatchCounts) {
     EXPECT_EQ(bs::KlemsBasis("klems-full").size(), 145u);
-    EXPECT_EQ(bs::KlemsBasis("klems-half").size(), 77u);
+    EXPECT_EQ(bs::KlemsBasis("klems-half").size(), 73u);
     EXPECT_EQ(bs::KlemsBasis("klems-quarter").size(), 41u);
     const auto full = bs::KlemsBasis("klems-full", true);
     EXPECT_DOUBLE_EQ(full[0].theta_deg, 0.0);

@@ -77,7 +77,7 @@ std::vector<IncidentDirection> IncidentGrid(int n_theta, int n_phi, bool from_be
 // The patch centres of a Klems angle basis (Radiance's bsdf_m.c, as WINDOW
 // and Radiance exchange BSDFs): "klems-full" (145 patches: θ bands with
 // boundaries 0, 5, 15, ..., 75, 90° and 1, 8, 16, 20, 24, 24, 24, 16, 12 φ
-// divisions), "klems-half" (77) or "klems-quarter" (41). A band's centre is
+// divisions), "klems-half" (73) or "klems-quarter" (41). A band's centre is
 // its mid-θ (0 for the polar patch); φ bin j is centred at 360·j/nφ.
 // InvalidArgument listing the names for any other.
 std::vector<IncidentDirection> KlemsBasis(std::string_view name, bool from_below = false);

@@ -1,0 +1,99 @@
+#include "export_command.h"
+
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "microscatter/bsdf/file.h"
+#include "microscatter/core/error.h"
+#include "microscatter/core/files.h"
+#include "microscatter/spectral/colour.h"
+
+namespace ms = microscatter;
+namespace bs = microscatter::bsdf;
+
+namespace bsdfgen {
+
+void AddExportOptions(CLI::App* cmd, ExportArgs& a) {
+    cmd->add_option("file", a.input, "BSDF file (from bsdfgen run)")->required();
+    cmd->add_option("--format", a.format,
+                    "radiance-klems (WINDOW XML Klems matrices, Radiance's BSDF material) or merl "
+                    "(MERL binary: isotropic RGB front reflection)")
+        ->required();
+    cmd->add_option("--basis", a.basis,
+                    "radiance-klems: full (145 patches), half (73), quarter (41)")
+        ->capture_default_str();
+    cmd->add_option("--illuminant", a.illuminant,
+                    "radiance-klems: the spectrum's weighting to CIE XYZ: E (equal energy) or D65")
+        ->capture_default_str();
+    cmd->add_option(
+           "--side", a.side,
+           "radiance-klems: front (light from above, +z), back (from below) or both (every "
+           "side the table has)")
+        ->capture_default_str();
+    cmd->add_option("-o,--output", a.output,
+                    "file to write (.xml for radiance-klems, .binary for merl)")
+        ->required();
+}
+
+namespace {
+
+bs::ExportOptions MakeExportOptions(const std::string& basis, const std::string& illuminant,
+                                    const std::string& side) {
+    bs::ExportOptions options;
+    options.klems.basis = bs::FindKlemsBasis(basis).key;
+    options.klems.illuminant = ms::spectral::ParseIlluminant(illuminant);
+    options.klems.sides = bs::ParseKlemsSides(side);
+    return options;
+}
+
+}  // namespace
+
+void RunExport(const ExportArgs& a) {
+    ms::CheckOutputPath(a.output);
+    const bs::ExportFormat format = bs::ParseExportFormat(a.format);
+    const bs::ExportOptions options = MakeExportOptions(a.basis, a.illuminant, a.side);
+    // Refuse what the format cannot hold before reading the slices.
+    bs::CheckExport(bs::ReadBsdfSummary(a.input), format, options);
+    const bs::BsdfTable table = bs::ReadBsdfFile(a.input);
+    std::cerr << "bsdfgen: wrote " << bs::ExportTable(table, format, options, a.output) << "\n";
+}
+
+std::vector<PlannedExport> PlanExports(const std::vector<std::string>& specs,
+                                       const std::vector<bs::IncidentDirection>& incident,
+                                       const std::string& incident_basis,
+                                       bs::ExportOptions* options) {
+    *options = MakeExportOptions(incident_basis.empty() ? "full" : incident_basis, "E", "both");
+    bs::BsdfTable summary;
+    summary.incident = incident;
+    std::vector<PlannedExport> out;
+    for (const std::string& spec : specs) {
+        const std::size_t colon = spec.find(':');
+        if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size()) {
+            throw ms::InvalidArgument(
+                fmt::format("--export '{}': expected FORMAT:PATH, e.g. radiance-klems:out.xml ({})",
+                            spec, bs::ExportFormatNames()));
+        }
+        PlannedExport e{bs::ParseExportFormat(spec.substr(0, colon)), spec.substr(colon + 1)};
+        ms::CheckOutputPath(e.path);
+        bs::CheckExport(summary, e.format, *options);
+        out.push_back(e);
+    }
+    return out;
+}
+
+void WriteExports(const std::vector<PlannedExport>& exports, const bs::BsdfTable& table,
+                  const bs::ExportOptions& options) {
+    for (const PlannedExport& e : exports) {
+        std::cerr << "bsdfgen: wrote " << bs::ExportTable(table, e.format, options, e.path) << "\n";
+    }
+}
+
+bool InfoOnExportedFile(const std::string& path) {
+    const std::string kind = bs::DetectBsdfFileFormat(path);
+    if (kind == "bsdf") return false;
+    std::cout << bs::DescribeExportedFile(path);
+    return true;
+}
+
+}  // namespace bsdfgen

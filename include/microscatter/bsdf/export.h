@@ -1,0 +1,43 @@
+// Exporting a BSDF table to the formats renderers load
+// (docs/formats/radiance-klems.md, merl.md): one entry point for the tools,
+// which checks before any work that the format can hold what is asked, and
+// a reader that tells which format a file is in and what its loader sees.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "microscatter/bsdf/klems.h"
+#include "microscatter/bsdf/table.h"
+
+namespace microscatter::bsdf {
+
+enum class ExportFormat { kRadianceKlems, kMerl };
+// "radiance-klems", "merl"; InvalidArgument listing them otherwise.
+ExportFormat ParseExportFormat(std::string_view name);
+std::string_view ExportFormatName(ExportFormat format);
+// The allowed names, for help texts: "radiance-klems|merl".
+std::string ExportFormatNames();
+
+struct ExportOptions {
+    KlemsExportOptions klems;
+};
+
+// InvalidArgument naming what the format cannot hold and what to run
+// instead, on a summary (ReadBsdfSummary) before the slices are read.
+void CheckExport(const BsdfTable& summary, ExportFormat format, const ExportOptions& options);
+
+// Writes `path` atomically (nothing is left under it on failure). Returns a
+// one-line account of what was written.
+std::string ExportTable(const BsdfTable& table, ExportFormat format, const ExportOptions& options,
+                        const std::string& path);
+
+// The kind of file at `path` by its first bytes: "bsdf" (microscatter's
+// OpenEXR table), "radiance-klems" (WINDOW XML), "merl", or "" if none.
+std::string DetectBsdfFileFormat(const std::string& path);
+
+// What the format's loader sees (DescribeKlems, MerlBrdf::Describe);
+// DataError naming the file and what is wrong for a damaged or foreign file.
+std::string DescribeExportedFile(const std::string& path);
+
+}  // namespace microscatter::bsdf

@@ -1,0 +1,114 @@
+// Export dispatch and format detection (export.h).
+#include "microscatter/bsdf/export.h"
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <cstring>
+#include <fstream>
+
+#include "microscatter/bsdf/merl.h"
+#include "microscatter/bsdf/tabulated.h"
+#include "microscatter/core/error.h"
+#include "microscatter/core/strings.h"
+
+namespace microscatter::bsdf {
+namespace {
+
+struct FormatName {
+    ExportFormat format;
+    const char* name;
+};
+constexpr FormatName kFormats[] = {
+    {ExportFormat::kRadianceKlems, "radiance-klems"},
+    {ExportFormat::kMerl, "merl"},
+};
+
+}  // namespace
+
+ExportFormat ParseExportFormat(std::string_view name) {
+    const std::string lower = ToLower(name);
+    for (const FormatName& f : kFormats) {
+        if (lower == f.name) return f.format;
+    }
+    throw InvalidArgument(
+        fmt::format("unknown export format '{}': allowed {}", name, ExportFormatNames()));
+}
+
+std::string_view ExportFormatName(ExportFormat format) {
+    for (const FormatName& f : kFormats) {
+        if (f.format == format) return f.name;
+    }
+    return "?";
+}
+
+std::string ExportFormatNames() {
+    std::string out;
+    for (const FormatName& f : kFormats) out += (out.empty() ? "" : "|") + std::string(f.name);
+    return out;
+}
+
+void CheckExport(const BsdfTable& summary, ExportFormat format, const ExportOptions& options) {
+    switch (format) {
+        case ExportFormat::kRadianceKlems:
+            CheckKlemsExportable(summary, options.klems);
+            return;
+        case ExportFormat::kMerl:
+            CheckMerlExportable(summary);
+            return;
+    }
+}
+
+std::string ExportTable(const BsdfTable& table, ExportFormat format, const ExportOptions& options,
+                        const std::string& path) {
+    CheckExport(table, format, options);
+    switch (format) {
+        case ExportFormat::kRadianceKlems: {
+            const KlemsDocument doc = MakeKlemsDocument(table, options.klems);
+            WriteKlemsFile(path, doc);
+            return fmt::format("{}: Radiance / WINDOW XML, {}, {} matrices", path, doc.basis_name,
+                               doc.matrices.size());
+        }
+        case ExportFormat::kMerl: {
+            const MerlBrdf merl = MerlBrdf::FromTable(TabulatedBsdf(table));
+            merl.Write(path);
+            return fmt::format("{}: MERL binary (isotropic RGB front reflection)", path);
+        }
+    }
+    return {};
+}
+
+std::string DetectBsdfFileFormat(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(fmt::format("cannot open '{}'", path));
+    char head[64] = {};
+    in.read(head, sizeof(head));
+    const std::string_view bytes(head, std::size_t(in.gcount()));
+    if (bytes.size() >= 4 && bytes.substr(0, 4) == std::string_view("\x76\x2f\x31\x01", 4)) {
+        return "bsdf";
+    }
+    if (bytes.size() >= 12) {
+        int dims[3];
+        std::memcpy(dims, head, sizeof(dims));
+        if (dims[0] == MerlBrdf::kThetaH && dims[1] == MerlBrdf::kThetaD &&
+            dims[2] == MerlBrdf::kPhiD) {
+            return "merl";
+        }
+    }
+    std::size_t p = 0;
+    while (p < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[p]))) ++p;
+    if (bytes.substr(p, 1) == "<") return "radiance-klems";
+    return "";
+}
+
+std::string DescribeExportedFile(const std::string& path) {
+    const std::string kind = DetectBsdfFileFormat(path);
+    if (kind == "radiance-klems") return DescribeKlems(ReadKlemsFile(path));
+    if (kind == "merl") return MerlBrdf::Read(path).Describe();
+    throw DataError(fmt::format(
+        "{}: neither a microscatter BSDF file (OpenEXR) nor an exported one (Radiance / WINDOW "
+        "XML, MERL binary)",
+        path));
+}
+
+}  // namespace microscatter::bsdf
