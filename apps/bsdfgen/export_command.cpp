@@ -31,6 +31,11 @@ void AddExportOptions(CLI::App* cmd, ExportArgs& a) {
            "radiance-klems: front (light from above, +z), back (from below) or both (every "
            "side the table has)")
         ->capture_default_str();
+    cmd->add_option("--merl-tolerance", a.merl_tolerance,
+                    "merl: refuse (writing nothing) if the file's hemispherical reflectance "
+                    "differs from the table's by more than this at any incident angle "
+                    "(luminance, fraction of the incident light)")
+        ->capture_default_str();
     cmd->add_option("-o,--output", a.output,
                     "file to write (.xml for radiance-klems, .binary for merl)")
         ->required();
@@ -52,11 +57,17 @@ bs::ExportOptions MakeExportOptions(const std::string& basis, const std::string&
 void RunExport(const ExportArgs& a) {
     ms::CheckOutputPath(a.output);
     const bs::ExportFormat format = bs::ParseExportFormat(a.format);
-    const bs::ExportOptions options = MakeExportOptions(a.basis, a.illuminant, a.side);
+    bs::ExportOptions options = MakeExportOptions(a.basis, a.illuminant, a.side);
+    if (!(a.merl_tolerance > 0.0)) {
+        throw ms::InvalidArgument(
+            fmt::format("--merl-tolerance {}: must be > 0", a.merl_tolerance));
+    }
+    options.merl_tolerance = a.merl_tolerance;
     // Refuse what the format cannot hold before reading the slices.
     bs::CheckExport(bs::ReadBsdfSummary(a.input), format, options);
     const bs::BsdfTable table = bs::ReadBsdfFile(a.input);
-    std::cerr << "bsdfgen: wrote " << bs::ExportTable(table, format, options, a.output) << "\n";
+    const std::string written = bs::ExportTable(table, format, options, a.output);
+    std::cerr << "bsdfgen: wrote " << written << "\n";
 }
 
 std::vector<PlannedExport> PlanExports(const std::vector<std::string>& specs,
@@ -85,7 +96,8 @@ std::vector<PlannedExport> PlanExports(const std::vector<std::string>& specs,
 void WriteExports(const std::vector<PlannedExport>& exports, const bs::BsdfTable& table,
                   const bs::ExportOptions& options) {
     for (const PlannedExport& e : exports) {
-        std::cerr << "bsdfgen: wrote " << bs::ExportTable(table, e.format, options, e.path) << "\n";
+        const std::string written = bs::ExportTable(table, e.format, options, e.path);
+        std::cerr << "bsdfgen: wrote " << written << "\n";
     }
 }
 

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -70,9 +71,34 @@ std::string ExportTable(const BsdfTable& table, ExportFormat format, const Expor
                                doc.matrices.size());
         }
         case ExportFormat::kMerl: {
-            const MerlBrdf merl = MerlBrdf::FromTable(TabulatedBsdf(table));
+            const TabulatedBsdf bsdf(table);
+            const MerlBrdf merl = MerlBrdf::FromTable(bsdf);
+            MerlBrdf::EnergyCheck worst{0.0, 0.0, 0.0};
+            for (const MerlBrdf::EnergyCheck& c : merl.CompareEnergy(bsdf)) {
+                // Beyond 80° the format's grazing pairs fall in bins whose
+                // centres lie below the horizon (see merl.md): not checked.
+                if (c.theta_deg > 80.0) continue;
+                if (std::abs(c.file - c.table) >= std::abs(worst.file - worst.table)) worst = c;
+            }
+            const double error = std::abs(worst.file - worst.table);
+            if (error > options.merl_tolerance) {
+                throw InvalidArgument(fmt::format(
+                    "MERL export refused, nothing written to {}: at theta_i = {} deg the file "
+                    "would reflect {:.4f} of the incident light (luminance) where the table "
+                    "reflects {:.4f}, off by {:.4f} > the tolerance {}. The format folds the "
+                    "azimuth assuming reciprocity (an open patch is not reciprocal near "
+                    "grazing) and resamples a specular peak one table bin wide by bins far "
+                    "finer than the table resolves. Export to radiance-klems instead (a run "
+                    "with --incident-basis klems-full), run a periodic tile, or accept the "
+                    "error with a larger --merl-tolerance",
+                    path, worst.theta_deg, worst.file, worst.table, error, options.merl_tolerance));
+            }
             merl.Write(path);
-            return fmt::format("{}: MERL binary (isotropic RGB front reflection)", path);
+            return fmt::format(
+                "{}: MERL binary (isotropic RGB front reflection); hemispherical reflectance "
+                "within {:.4f} of the table's (luminance, fraction of the incident light; worst "
+                "at theta_i = {} deg)",
+                path, error, worst.theta_deg);
         }
     }
     return {};

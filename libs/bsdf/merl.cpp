@@ -98,14 +98,53 @@ MerlBrdf MerlBrdf::FromTable(const TabulatedBsdf& bsdf) {
                       .row_major();
     }
     // The colour of the table's f for one pair (both above the horizon).
+    // The table's f at a pair, interpolated between its incident slices by
+    // displacement: each bracketing slice θk is read at wo shifted by the
+    // change of the mirror direction from wi to that slice's wi, so that a
+    // sharp specular peak moves with wi instead of fading out at one slice's
+    // position and in at the next. TabulatedBsdf's linear blend leaves two
+    // ghost peaks up to half a slice step apart, which the format's fine θh
+    // bins near the peak read as energy where there is none (measured on
+    // HEMISPHERES gold, 5° slices: the hemispherical luminance off by 0.68
+    // of the incident flux with the blend, 0.27 displaced; on a rough noise
+    // surface 0.046 and 0.044).
+    std::vector<double> thetas;
+    for (const IncidentDirection& d : table.incident) {
+        if (!d.from_below) thetas.push_back(d.theta_deg);
+    }
+    std::sort(thetas.begin(), thetas.end());
+    thetas.erase(std::unique(thetas.begin(), thetas.end()), thetas.end());
+    auto displaced = [&](const Direction& wi, const Direction& wo, double lambda) {
+        const double theta = std::acos(std::clamp(wi.z, -1.0, 1.0)) * 180.0 / kPi;
+        const double phi = std::atan2(wi.y, wi.x);
+        std::size_t hi =
+            std::size_t(std::lower_bound(thetas.begin(), thetas.end(), theta) - thetas.begin());
+        std::size_t lo = hi == 0 ? 0 : hi - 1;
+        if (hi >= thetas.size()) hi = lo = thetas.size() - 1;
+        const double span = thetas[hi] - thetas[lo];
+        const double t = span > 0.0 ? std::clamp((theta - thetas[lo]) / span, 0.0, 1.0) : 0.0;
+        double value = 0.0;
+        for (const auto& [k, weight] : {std::pair{lo, 1.0 - t}, std::pair{hi, t}}) {
+            if (weight == 0.0) continue;
+            const double tk = thetas[k] * kPi / 180.0;
+            const Direction wk{std::sin(tk) * std::cos(phi), std::sin(tk) * std::sin(phi),
+                               std::cos(tk)};
+            const double x = wo.x + (wi.x - wk.x), y = wo.y + (wi.y - wk.y);
+            const double z2 = 1.0 - x * x - y * y;
+            if (z2 <= 0.0) continue;
+            value += weight * bsdf.Eval(wk, {x, y, std::sqrt(z2)}, lambda);
+        }
+        return value;
+    };
+    // The colour of a pair (both above the horizon).
     auto colour = [&](const Direction& wi, const Direction& wo, std::vector<double>& f) {
-        std::array<double, 3> rgb{};
         if (grey) {
-            const double v = bsdf.Eval(wi, wo, wavelengths.front());
+            const double v = displaced(wi, wo, wavelengths.front());
             return std::array<double, 3>{v, v, v};
         }
-        for (std::size_t w = 0; w < wavelengths.size(); ++w)
-            f[w] = bsdf.Eval(wi, wo, wavelengths[w]);
+        for (std::size_t l = 0; l < wavelengths.size(); ++l)
+            f[l] = displaced(wi, wo, wavelengths[l]);
+        std::array<double, 3> rgb{};
         for (int c = 0; c < 3; ++c) {
             for (std::size_t w = 0; w < f.size(); ++w) rgb[c] += weights[c * f.size() + w] * f[w];
         }
@@ -213,24 +252,65 @@ std::array<double, 3> MerlBrdf::Eval(const Direction& wi, const Direction& wo) c
 }
 
 std::array<double, 3> MerlBrdf::Hemispherical(double theta_i_deg, int steps) const {
+    // Over the half vector h, in the format's own θh spacing (θh = u²·π/2,
+    // midpoints in u), so that the specular peak is resolved as finely as
+    // the file holds it: dωo = 4 (wi·h) dωh, dωh = sin θh dθh dφh.
     const double ti = theta_i_deg * kPi / 180.0;
     const Direction wi{std::sin(ti), 0.0, std::cos(ti)};
     std::array<double, 3> sum{};
-    const int n_theta = std::max(1, steps), n_phi = 4 * n_theta;
-    for (int a = 0; a < n_theta; ++a) {
-        // Uniform in cos²θ: each ring holds the same projected solid angle.
-        const double c2_hi = 1.0 - double(a) / n_theta, c2_lo = 1.0 - double(a + 1) / n_theta;
-        const double cos_o = std::sqrt(0.5 * (c2_hi + c2_lo));
-        const double sin_o = std::sqrt(std::max(0.0, 1.0 - cos_o * cos_o));
-        const double cell = kPi / (double(n_theta) * n_phi);  // projected solid angle
+    const int n_u = std::max(1, steps), n_phi = 4 * n_u;
+    for (int a = 0; a < n_u; ++a) {
+        const double u = (a + 0.5) / n_u;
+        const double theta_h = u * u * kPi / 2;
+        const double d_theta = u * kPi / n_u;  // dθh/du · du
         for (int b = 0; b < n_phi; ++b) {
             const double phi = 2 * kPi * (b + 0.5) / n_phi;
-            const std::array<double, 3> f =
-                Eval(wi, {sin_o * std::cos(phi), sin_o * std::sin(phi), cos_o});
-            for (int c = 0; c < 3; ++c) sum[c] += f[c] * cell;
+            const Direction h{std::sin(theta_h) * std::cos(phi), std::sin(theta_h) * std::sin(phi),
+                              std::cos(theta_h)};
+            const double dot = wi.x * h.x + wi.y * h.y + wi.z * h.z;
+            if (dot <= 0.0) continue;
+            const Direction wo{2 * dot * h.x - wi.x, 2 * dot * h.y - wi.y, 2 * dot * h.z - wi.z};
+            if (wo.z <= 0.0) continue;
+            const double weight = wo.z * 4 * dot * std::sin(theta_h) * d_theta * (2 * kPi / n_phi);
+            const std::array<double, 3> f = Eval(wi, wo);
+            for (int c = 0; c < 3; ++c) sum[c] += f[c] * weight;
         }
     }
     return sum;
+}
+
+std::vector<MerlBrdf::EnergyCheck> MerlBrdf::CompareEnergy(const TabulatedBsdf& bsdf) const {
+    const BsdfTable& table = bsdf.table();
+    const std::vector<double>& wavelengths = table.wavelengths_nm;
+    const bool grey = table.metadata.achromatic || wavelengths.size() == 1;
+    std::vector<double> weights;
+    if (!grey) {
+        weights = spectral::SpectralToLinearSrgbMatrix(
+                      spectral::SpectralSampling::FromWavelengths(
+                          wavelengths, std::min(spectral::kVisibleMinNm, wavelengths.front()),
+                          std::max(spectral::kVisibleMaxNm, wavelengths.back())))
+                      .row_major();
+    }
+    std::vector<EnergyCheck> out;
+    for (std::size_t k = 0; k < table.incident.size(); ++k) {
+        const IncidentDirection& d = table.incident[k];
+        if (d.from_below) continue;
+        std::array<double, 3> want{};
+        for (std::size_t w = 0; w < wavelengths.size(); ++w) {
+            const Slice& s = table.At(k, w);
+            const double e = s.energy.reflected() * s.normalisation_factor;
+            for (int c = 0; c < 3; ++c) {
+                want[c] += grey ? (w == 0 ? e : 0.0) : weights[c * wavelengths.size() + w] * e;
+            }
+        }
+        const std::array<double, 3> got = Hemispherical(d.theta_deg, 180);
+        // Luminance (Rec. 709 / sRGB weights), as the eye and most comparisons see it.
+        auto luminance = [](const std::array<double, 3>& c) {
+            return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+        };
+        out.push_back({d.theta_deg, luminance(want), luminance(got)});
+    }
+    return out;
 }
 
 std::string MerlBrdf::Describe() const {
@@ -242,7 +322,7 @@ std::string MerlBrdf::Describe() const {
         "lookup:\n",
         valid, kCount);
     for (double t : {0.0, 30.0, 60.0, 80.0}) {
-        const auto h = Hemispherical(t);
+        const auto h = Hemispherical(t, 360);
         out += fmt::format("    theta_i {:>4.0f} deg: {:.4f} {:.4f} {:.4f}\n", t, h[0], h[1], h[2]);
     }
     return out;

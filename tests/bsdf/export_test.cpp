@@ -311,6 +311,7 @@ bs::BsdfTable AnalyticTable() {
         for (std::size_t b = 0; b < t.grid.bins_per_hemisphere(); ++b) {
             if (!t.grid.CentreInside(b)) continue;
             s.direct[b] = float(Analytic(wi, t.grid.Centre(b)));
+            s.energy.reflected_direct += s.direct[b] * t.grid.projected_solid_angle();
         }
         t.slices.push_back(std::move(s));
     }
@@ -351,7 +352,35 @@ TEST(MerlExport, PublishedLookupReproducesTheTable) {
     }
     EXPECT_LT(worst, tolerance);
     EXPECT_NE(back.Describe().find("hemispherical reflectance"), std::string::npos);
+    // Energy: the file's hemispherical reflectance through the lookup is the
+    // table's slice energy, within the bins' resolution of f (≤ 0.004 of
+    // an albedo ~0.5) and the lookup quadrature; beyond 80° the format's
+    // grazing pairs fall in bins centred below the horizon (not held to it).
+    for (const auto& c : back.CompareEnergy(table)) {
+        if (c.theta_deg > 80.0) continue;
+        EXPECT_NEAR(c.file, c.table, 0.01) << "theta_i " << c.theta_deg;
+    }
     std::filesystem::remove(path);
+}
+
+TEST(MerlExport, RefusesWhatTheFormatCannotHoldInsteadOfWritingIt) {
+    // A flat mirror's peak is one table bin: the format's fine θh bins near
+    // the peak cannot take it from the table, and the energy check says so.
+    bs::SimulationOptions o;
+    for (int t = 0; t < 90; t += 5) o.incident.push_back({double(t), 0.0});
+    o.samples = 1024;
+    o.mode = bs::Mode::kGS;
+    o.grid = bs::OutgoingGrid{64, 64};
+    const bs::BsdfTable t =
+        bs::Simulate(mg::GenerateFlat(mg::FlatParams{}), bs::Material::Mirror(0.7), o);
+    const std::string path = TempPath("mirror.binary");
+    try {
+        bs::ExportTable(t, bs::ExportFormat::kMerl, bs::ExportOptions{}, path);
+        FAIL() << "accepted";
+    } catch (const microscatter::InvalidArgument& e) {
+        EXPECT_NE(std::string(e.what()).find("nothing written"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST(MerlExport, RefusesAnisotropicTablesAndDamagedFiles) {

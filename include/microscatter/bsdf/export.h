@@ -21,6 +21,11 @@ std::string ExportFormatNames();
 
 struct ExportOptions {
     KlemsExportOptions klems;
+    // MERL: the largest difference allowed, at any of the table's incident
+    // directions, between the file's hemispherical reflectance (through the
+    // published lookup) and the table's, as luminance in fractions of the
+    // incident light; a larger one refuses the export (nothing is written).
+    double merl_tolerance = 0.02;
 };
 
 // InvalidArgument naming what the format cannot hold and what to run

@@ -45,9 +45,23 @@ class MerlBrdf {
     // What a loader sees: the count of valid bins, and the hemispherical
     // reflectance (R, G, B) for a few incident angles, integrated through Eval.
     std::string Describe() const;
-    // Σ over the hemisphere of Eval·cosθo dω, by a (θ, φ) midpoint rule of
-    // `steps` × 4·`steps` cells.
+    // ∫ Eval·cosθo dωo over the hemisphere for light at θi (φi = 0), by a
+    // midpoint rule over the half vector in the format's √θh spacing
+    // (`steps` × 4·`steps` cells), which resolves the specular peak.
     std::array<double, 3> Hemispherical(double theta_i_deg, int steps = 90) const;
+
+    // Per incident direction of the table from above: the slice's reflected
+    // energy and the file's hemispherical reflectance through the lookup,
+    // both as luminance (fractions of the incident flux). What the
+    // resampling lost or moved: the format folds φd onto [0, π), assuming
+    // reciprocity, and a table's specular peak one bin wide is resampled by
+    // bins far finer near θh = 0 than the table resolves.
+    struct EnergyCheck {
+        double theta_deg;
+        double table;
+        double file;
+    };
+    std::vector<EnergyCheck> CompareEnergy(const TabulatedBsdf& bsdf) const;
 
     // Stored values, plane by plane (R, G, B), kCount each.
     const std::vector<double>& values() const { return values_; }
