@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
 #include <fstream>
 #include <limits>
 #include <pugixml.hpp>
@@ -59,12 +60,34 @@ bool SameAngle(double a_deg, double b_deg) {
     return d < 1e-6;
 }
 
-// Table incident index per basis patch for one side: the table's direction
-// whose vector is Radiance's incident vector of the patch, (−x, −y, ±z) of the
-// patch centre, i.e. the centre's θ at azimuth φ + 180°. npos where missing.
-std::vector<std::size_t> IncidentColumns(const BsdfTable& table, const KlemsAngleBasis& basis,
-                                         bool from_below) {
-    std::vector<std::size_t> out(basis.size(), std::string::npos);
+// Whether every incident direction of one side (θ > 0) shares one azimuth:
+// an isotropic table, as TabulatedBsdf reads it (rotated about z).
+bool SingleAzimuth(const BsdfTable& table, bool from_below, double* phi_deg) {
+    bool found = false;
+    for (const IncidentDirection& d : table.incident) {
+        if (d.from_below != from_below || d.theta_deg == 0.0) continue;
+        if (found && !SameAngle(d.phi_deg, *phi_deg)) return false;
+        *phi_deg = d.phi_deg;
+        found = true;
+    }
+    return found;
+}
+
+// The table slice behind a basis patch's column: its incident index and the
+// rotation about z (degrees) that takes the slice's bins to the column's
+// frame. Radiance's incident vector of the patch is (−x, −y, ±z) of its
+// centre: light from the centre's θ at azimuth φ + 180°. A slice at exactly
+// that direction is taken as it is; failing that, for a single-azimuth
+// (isotropic) side, the slice at that θ, rotated. npos where there is none.
+struct Column {
+    std::size_t index = std::string::npos;
+    double rotation_deg = 0.0;
+};
+std::vector<Column> IncidentColumns(const BsdfTable& table, const KlemsAngleBasis& basis,
+                                    bool from_below) {
+    std::vector<Column> out(basis.size());
+    double single_phi = 0.0;
+    const bool isotropic = SingleAzimuth(table, from_below, &single_phi);
     for (std::size_t p = 0; p < basis.size(); ++p) {
         const double theta = basis.CentreTheta(p);
         const double phi = basis.CentrePhi(p) + 180.0;
@@ -73,10 +96,21 @@ std::vector<std::size_t> IncidentColumns(const BsdfTable& table, const KlemsAngl
             if (d.from_below != from_below || std::abs(d.theta_deg - theta) > 1e-6) continue;
             // The polar patch has no azimuth.
             if (theta == 0.0 || SameAngle(d.phi_deg, phi)) {
-                out[p] = k;
+                out[p] = {k, 0.0};
                 break;
             }
+            if (isotropic) out[p] = {k, phi - d.phi_deg};
         }
+    }
+    return out;
+}
+
+// "0,10,20,...": the θ of each band's centre, as --theta-i takes it.
+std::string BandCentres(const KlemsAngleBasis& basis) {
+    std::string out;
+    for (std::size_t b = 0; b < basis.bands(); ++b) {
+        const double mid = b == 0 ? 0.0 : 0.5 * (basis.theta_deg[b] + basis.theta_deg[b + 1]);
+        out += fmt::format("{}{:g}", out.empty() ? "" : ",", mid);
     }
     return out;
 }
@@ -104,9 +138,12 @@ struct BinShare {
     std::uint32_t patch;
     float share;
 };
+// rotation_deg: the bins' directions are rotated by it about z first.
 std::vector<std::vector<BinShare>> BinPatchShares(const OutgoingGrid& grid,
-                                                  const KlemsAngleBasis& basis, int subsamples) {
+                                                  const KlemsAngleBasis& basis, int subsamples,
+                                                  double rotation_deg) {
     const int s = std::max(1, subsamples);
+    const double c = std::cos(rotation_deg * kDeg), sn = std::sin(rotation_deg * kDeg);
     std::vector<std::vector<BinShare>> out(grid.bins_per_hemisphere());
     std::vector<int> counts(basis.size(), 0);
     for (int j = 0; j < grid.height; ++j) {
@@ -118,7 +155,7 @@ std::vector<std::vector<BinShare>> BinPatchShares(const OutgoingGrid& grid,
                     const double x = -1.0 + 2.0 * (i + (u + 0.5) / s) / grid.width;
                     const double y = 1.0 - 2.0 * (j + (v + 0.5) / s) / grid.height;
                     any_inside |= x * x + y * y < 1.0;
-                    ++counts[basis.PatchOf(x, y)];
+                    ++counts[basis.PatchOf(c * x - sn * y, sn * x + c * y)];
                 }
             }
             if (!any_inside) continue;  // never hit
@@ -256,10 +293,10 @@ void CheckKlemsExportable(const BsdfTable& table, const KlemsExportOptions& opti
                 below ? "back" : "front", below ? "below" : "above", basis.key,
                 below ? "below" : "above"));
         }
-        const std::vector<std::size_t> columns = IncidentColumns(table, basis, below);
+        const std::vector<Column> columns = IncidentColumns(table, basis, below);
         std::size_t missing = 0, first = std::string::npos;
         for (std::size_t p = 0; p < columns.size(); ++p) {
-            if (columns[p] == std::string::npos) {
+            if (columns[p].index == std::string::npos) {
                 ++missing;
                 if (first == std::string::npos) first = p;
             }
@@ -269,10 +306,12 @@ void CheckKlemsExportable(const BsdfTable& table, const KlemsExportOptions& opti
                 "Klems export ({}): the table has no slice for {} of the {} incident patches "
                 "from {} (the first: patch {}, light from theta {} deg, phi {} deg); a Klems "
                 "matrix needs every patch: run bsdfgen run --incident-basis klems-{} --side {} "
-                "(the same surface and options)",
+                "(the same surface and options), or for an isotropic surface the band centres "
+                "at one azimuth, --theta-i {} --phi-i 0 --side {}",
                 basis.name, missing, basis.size(), below ? "below" : "above", first,
                 basis.CentreTheta(first), std::fmod(basis.CentrePhi(first) + 180.0, 360.0),
-                basis.key, below ? "below" : "above"));
+                basis.key, below ? "below" : "above", BandCentres(basis),
+                below ? "below" : "above"));
         }
     }
 }
@@ -303,7 +342,17 @@ KlemsDocument MakeKlemsDocument(const BsdfTable& table, const KlemsExportOptions
         for (std::size_t w = 0; w < nw; ++w) weights[w] = {m(1, w), m(0, w), m(2, w)};
     }
 
-    const auto shares = BinPatchShares(table.grid, basis, options.subsamples);
+    // Bin-to-patch shares per rotation (one for a table on the basis itself,
+    // one per azimuth for a rotated single-azimuth table).
+    std::deque<std::pair<double, std::vector<std::vector<BinShare>>>> shares_by_rotation;
+    auto shares_for = [&](double rotation_deg) -> const std::vector<std::vector<BinShare>>& {
+        for (const auto& [r, sh] : shares_by_rotation) {
+            if (SameAngle(r, rotation_deg)) return sh;
+        }
+        shares_by_rotation.emplace_back(
+            rotation_deg, BinPatchShares(table.grid, basis, options.subsamples, rotation_deg));
+        return shares_by_rotation.back().second;
+    };
     std::vector<double> omega(n);
     for (std::size_t p = 0; p < n; ++p) omega[p] = basis.ProjectedSolidAngle(p);
 
@@ -320,7 +369,7 @@ KlemsDocument MakeKlemsDocument(const BsdfTable& table, const KlemsExportOptions
         spectral::IlluminantName(options.illuminant));
 
     for (bool below : SidesToExport(table, options)) {
-        const std::vector<std::size_t> columns = IncidentColumns(table, basis, below);
+        const std::vector<Column> columns = IncidentColumns(table, basis, below);
         for (const BlockKind& kind : kBlocks) {
             if (kind.from_below != below) continue;
             const std::size_t offset = kind.out_upper ? 0 : per_hemi;
@@ -331,8 +380,9 @@ KlemsDocument MakeKlemsDocument(const BsdfTable& table, const KlemsExportOptions
                 m[c].values.assign(n * n, 0.0);
             }
             for (std::size_t i = 0; i < n; ++i) {
+                const auto& shares = shares_for(columns[i].rotation_deg);
                 for (std::size_t w = 0; w < nw; ++w) {
-                    const Slice& s = table.At(columns[i], w);
+                    const Slice& s = table.At(columns[i].index, w);
                     for (std::size_t b = 0; b < per_hemi; ++b) {
                         if (shares[b].empty()) continue;
                         const double energy =

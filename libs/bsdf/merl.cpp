@@ -279,7 +279,8 @@ std::array<double, 3> MerlBrdf::Hemispherical(double theta_i_deg, int steps) con
     return sum;
 }
 
-std::vector<MerlBrdf::EnergyCheck> MerlBrdf::CompareEnergy(const TabulatedBsdf& bsdf) const {
+std::vector<MerlBrdf::EnergyCheck> MerlBrdf::CompareEnergy(const TabulatedBsdf& bsdf,
+                                                           int steps) const {
     const BsdfTable& table = bsdf.table();
     const std::vector<double>& wavelengths = table.wavelengths_nm;
     const bool grey = table.metadata.achromatic || wavelengths.size() == 1;
@@ -303,7 +304,7 @@ std::vector<MerlBrdf::EnergyCheck> MerlBrdf::CompareEnergy(const TabulatedBsdf& 
                 want[c] += grey ? (w == 0 ? e : 0.0) : weights[c * wavelengths.size() + w] * e;
             }
         }
-        const std::array<double, 3> got = Hemispherical(d.theta_deg, 180);
+        const std::array<double, 3> got = Hemispherical(d.theta_deg, steps);
         // Luminance (Rec. 709 / sRGB weights), as the eye and most comparisons see it.
         auto luminance = [](const std::array<double, 3>& c) {
             return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];

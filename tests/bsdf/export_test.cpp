@@ -102,11 +102,21 @@ TEST(KlemsExport, FlatMirrorIsDiagonalWithItsReflectance) {
     EXPECT_NEAR(x->values[0], white.x * y->values[0], 1e-9 * y->values[0]);
 }
 
-TEST(KlemsExport, FlatDielectricReflectsOnTheDiagonalAndRefractsByFresnel) {
+class KlemsDielectric : public ::testing::TestWithParam<bool> {};
+
+// On the basis' 41 patch centres, and (an isotropic surface) on its 5 band
+// centres at one azimuth, rotated into every column.
+TEST_P(KlemsDielectric, ReflectsOnTheDiagonalAndRefractsByFresnel) {
     const double eta = 1.5;
     const std::uint64_t samples = 1 << 14;
-    const bs::BsdfTable t = KlemsRun(mg::GenerateFlat(mg::FlatParams{}),
-                                     bs::Material::Parse("dielectric:1.5"), samples);
+    bs::SimulationOptions so;
+    so.incident = bs::KlemsBasis("klems-quarter");
+    if (GetParam()) so.incident = {{0.0, 0.0}, {18.0, 0.0}, {36.5, 0.0}, {56.0, 0.0}, {78.0, 0.0}};
+    so.samples = samples;
+    so.mode = bs::Mode::kGS;
+    so.grid = bs::OutgoingGrid{64, 64};
+    const bs::BsdfTable t =
+        bs::Simulate(mg::GenerateFlat(mg::FlatParams{}), bs::Material::Parse("dielectric:1.5"), so);
     bs::KlemsExportOptions opt;
     opt.basis = "quarter";
     const bs::KlemsDocument doc = bs::MakeKlemsDocument(t, opt);
@@ -141,6 +151,8 @@ TEST(KlemsExport, FlatDielectricReflectsOnTheDiagonalAndRefractsByFresnel) {
         EXPECT_NEAR(transmitted, 1 - fr, 5 * sigma) << "patch " << i;
     }
 }
+INSTANTIATE_TEST_SUITE_P(Tables, KlemsDielectric, ::testing::Values(false, true),
+                         [](const auto& p) { return p.param ? "BandCentres" : "Basis"; });
 
 TEST(KlemsExport, HemisphericalSumsEqualTheTableEnergy) {
     // A rough dielectric in GM: light everywhere, both hemispheres. Every
@@ -277,6 +289,20 @@ TEST(KlemsExport, RefusesATableThatDoesNotCoverTheBasis) {
         EXPECT_NE(std::string(e.what()).find("--incident-basis klems-full"), std::string::npos)
             << e.what();
     }
+    // An isotropic (single-azimuth) table needs the band centres only.
+    summary.incident = {{0, 0}, {10, 0}, {20, 0}, {30, 0}, {40, 0}, {50, 0}, {60, 0}, {70, 0}};
+    try {
+        bs::CheckKlemsExportable(summary, opt);
+        FAIL() << "accepted";
+    } catch (const microscatter::InvalidArgument& e) {
+        EXPECT_NE(std::string(e.what()).find("--theta-i 0,10,20,30,40,50,60,70,82.5 --phi-i 0"),
+                  std::string::npos)
+            << e.what();
+    }
+    summary.incident.push_back({82.5, 0});
+    EXPECT_NO_THROW(bs::CheckKlemsExportable(summary, opt));
+    summary.incident.push_back({82.5, 90});  // two azimuths: no longer isotropic
+    EXPECT_THROW(bs::CheckKlemsExportable(summary, opt), microscatter::InvalidArgument);
     opt.sides = bs::KlemsExportOptions::Sides::kBack;
     summary.incident = bs::KlemsBasis("klems-full");
     EXPECT_THROW(bs::CheckKlemsExportable(summary, opt), microscatter::InvalidArgument);
@@ -356,7 +382,7 @@ TEST(MerlExport, PublishedLookupReproducesTheTable) {
     // table's slice energy, within the bins' resolution of f (≤ 0.004 of
     // an albedo ~0.5) and the lookup quadrature; beyond 80° the format's
     // grazing pairs fall in bins centred below the horizon (not held to it).
-    for (const auto& c : back.CompareEnergy(table)) {
+    for (const auto& c : back.CompareEnergy(table, 60)) {
         if (c.theta_deg > 80.0) continue;
         EXPECT_NEAR(c.file, c.table, 0.01) << "theta_i " << c.theta_deg;
     }

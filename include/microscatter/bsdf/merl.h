@@ -61,7 +61,8 @@ class MerlBrdf {
         double table;
         double file;
     };
-    std::vector<EnergyCheck> CompareEnergy(const TabulatedBsdf& bsdf) const;
+    // `steps`: Hemispherical's quadrature resolution.
+    std::vector<EnergyCheck> CompareEnergy(const TabulatedBsdf& bsdf, int steps = 180) const;
 
     // Stored values, plane by plane (R, G, B), kCount each.
     const std::vector<double>& values() const { return values_; }
