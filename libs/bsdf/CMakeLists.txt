@@ -13,7 +13,8 @@ set(bsdf_sources
     embree_scene.cpp
     embree_backend.cpp
     wave.cpp
-    analyze.cpp)
+    analyze.cpp
+    rgl.cpp)
 set(bsdf_private_deps embree microscatter::spectral TBB::tbb PkgConfig::OIIO fmt::fmt nlohmann_json::nlohmann_json)
 if(MICROSCATTER_ENABLE_OPENCL)
   list(APPEND bsdf_sources opencl_backend.cpp)

@@ -21,3 +21,4 @@ microscatter_add_test(NAME bsdf_wave SOURCES wave_test.cpp DEPS microscatter::bs
 microscatter_add_test(NAME bsdf_wave_limit SOURCES wave_limit_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 microscatter_add_test(NAME bsdf_analyze SOURCES analyze_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 microscatter_add_test(NAME bsdf_wave_orders SOURCES wave_orders_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
+microscatter_add_test(NAME bsdf_rgl SOURCES rgl_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
