@@ -392,19 +392,25 @@ IncidentNodes ChooseIncidentNodes(const UpperLayout& layout, const RglOptions& o
         nodes.phi_rad = {0.0f};
         return nodes;
     }
+    std::vector<double> phi_rad;
     if (options.phi_i_count == 0) {
         // The table's azimuths on [−180°, 180°], closed at both ends.
         std::vector<double> phis;
         for (double p : layout.phi_deg) InsertDistinct(phis, p > 180.0 ? p - 360.0 : p);
         InsertDistinct(phis, -180.0);
         InsertDistinct(phis, 180.0);
-        for (double p : phis) nodes.phi_rad.push_back(float(p / kDegPerRad));
+        for (double p : phis) phi_rad.push_back(p / kDegPerRad);
     } else {
         const int n = options.phi_i_count;
-        for (int k = 0; k < n; ++k) nodes.phi_rad.push_back(float(-kPi + 2.0 * kPi * k / (n - 1)));
+        for (int k = 0; k < n; ++k) phi_rad.push_back(-kPi + 2.0 * kPi * k / (n - 1));
     }
-    // float rounding of ±π must not shrink the span below the full circle
-    // (the loaders check rint(2π / span) == 1, which any span > 4π/3 passes).
+    // Each slice is computed for the direction at its float32 azimuth, which
+    // is what atan2 of that direction gives back, so a renderer at a node
+    // gets that slice alone. float32(π) lies outside atan2's [−π, π]: the end
+    // nodes are the float32 values just inside (2·10⁻⁷ short of the seam,
+    // where the loaders clamp to them).
+    const float end = std::nextafter(float(kPi), 0.0f);
+    for (double p : phi_rad) nodes.phi_rad.push_back(std::clamp(float(p), -end, end));
     return nodes;
 }
 

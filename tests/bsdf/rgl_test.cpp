@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -163,12 +164,14 @@ CellBound BilinearBound(const StoredSlice& g, const std::array<double, 2>& s) {
 // error / bound per point: the bounds estimate the curvature from the stored
 // nodes, which miss the kinks of the table's own bilinear bins (a bin is
 // 2/96 wide in direction cosines, a few per warp cell), so a point next to
-// one may exceed its bound: at most 1 % of the points, by at most 2×.
-void ExpectWithinBound(std::vector<double> ratios) {
+// one may exceed its bound: at most 1 % of the points, by at most
+// `max_ratio` (2 for a smooth table; none for a Monte Carlo one, whose bins'
+// noise is not Gaussian where few paths fell).
+void ExpectWithinBound(std::vector<double> ratios, double max_ratio = 2.0) {
     std::sort(ratios.begin(), ratios.end());
     const double p99 = ratios[ratios.size() * 99 / 100];
     EXPECT_LE(p99, 1.0) << "more than 1 % of the points exceed the bound";
-    EXPECT_LE(ratios.back(), 2.0) << "a point exceeds twice the bound";
+    EXPECT_LE(ratios.back(), max_ratio) << "a point exceeds the bound " << max_ratio << "×";
     std::printf("error / bound: median %.3g, 99 %% %.3g, max %.3g\n", ratios[ratios.size() / 2],
                 p99, ratios.back());
 }
@@ -352,6 +355,305 @@ TEST_F(RglGgx, AnywhereWithinTheIncidentInterpolationSpread) {
     std::sort(rel_errors.begin(), rel_errors.end());
     std::printf("GGX anywhere: relative error vs the table median %.3g, 90%% %.3g\n",
                 rel_errors[rel_errors.size() / 2], rel_errors[rel_errors.size() * 9 / 10]);
+}
+
+// ---------------------------------------------------------------------------
+// An anisotropic table on a θ × φ grid: the file's azimuths are the table's on
+// [−180°, 180°] closed at both ends, and the nodes are exact there too.
+
+TEST(RglAnisotropic, GridTableNodesAndAzimuths) {
+    std::vector<IncidentDirection> incident;
+    for (double theta : {0.0, 20.0, 40.0, 60.0, 80.0}) {
+        for (double phi : {0.0, 90.0, 180.0, 270.0}) incident.push_back({theta, phi, false});
+    }
+    const TabulatedBsdf bsdf(AnalyticTable(
+        64, incident, {550.0}, [](const Direction& wi, const Direction& wo, std::size_t) {
+            return GgxBrdf(wi, wo, 0.2, 0.45, 0.8);
+        }));
+    ASSERT_EQ(bsdf.layout(false), TabulatedBsdf::IncidentLayout::kGrid);
+    const std::string path = TempPath("aniso.bsdf");
+    RglOptions options;
+    options.warp_resolution = 16;
+    WriteRglFile(path, bsdf, options);
+    const RglFile file = RglFile::Read(path);
+    EXPECT_FALSE(file.isotropic());
+    // The ends just inside atan2's [−π, π].
+    const float end = std::nextafter(float(kPi), 0.0f);
+    const std::vector<float> phis = {-end, float(-kPi / 2), 0.0f, float(kPi / 2), end};
+    EXPECT_EQ(file.phi_i_rad(), phis);
+    EXPECT_EQ(file.field("spectra").shape, (std::vector<std::uint64_t>{5, 5, 1, 16, 16}));
+    double worst = 0.0;
+    for (float phi : phis) {
+        for (float theta : file.theta_i_rad()) {
+            const Direction wi = FromAngles(theta * 180.0 / kPi, phi * 180.0 / kPi);
+            for (int j = 1; j < 15; ++j) {
+                for (int i = 1; i < 15; ++i) {
+                    const auto wo = file.WarpPointToOutgoing(wi, i / 15.0, j / 15.0);
+                    if (!wo || wo->z < 0.02) continue;
+                    const double expected = bsdf.Eval(wi, *wo, 550.0);
+                    const double rel =
+                        std::abs(file.Eval(wi, *wo, 550.0) - expected) / std::max(expected, 1e-3);
+                    worst = std::max(worst, rel);
+                }
+            }
+        }
+    }
+    EXPECT_LE(worst, 20 * kFloatEpsilon);
+    // The azimuth matters: the lobe is wider along y than along x.
+    const Direction wi = FromAngles(40.0, 0.0);
+    const Direction along_x = FromAngles(55.0, 180.0), along_y = FromAngles(40.0, 160.0);
+    EXPECT_NEAR(file.Eval(wi, along_x, 550.0), bsdf.Eval(wi, along_x, 550.0),
+                0.05 * bsdf.Eval(wi, along_x, 550.0));
+    EXPECT_NEAR(file.Eval(wi, along_y, 550.0), bsdf.Eval(wi, along_y, 550.0),
+                0.05 * bsdf.Eval(wi, along_y, 550.0));
+    std::remove(path.c_str());
+}
+
+// ---------------------------------------------------------------------------
+// A small bsdfgen table: a mirror with sinusoidal bumps (slopes up to 27°),
+// geometric optics with multiple scattering, a few thousand paths a slice.
+
+TEST(RglBsdfgen, SimulatedTableNodesBoundsAndReflectance) {
+    const double period = 10.0, amplitude = 0.8;
+    const microgeom::Mesh mesh = test::Heightfield(
+        [&](double x, double y) {
+            return amplitude * (std::sin(2 * kPi * x / period) + std::sin(2 * kPi * y / period));
+        },
+        period, period, 24, 24, true);
+    SimulationOptions o;
+    o.mode = Mode::kGM;
+    o.incident = ThetaList({0.0, 20.0, 40.0, 60.0, 80.0});
+    o.grid = OutgoingGrid{32, 32};
+    o.samples = 40000;
+    o.backend = BackendKind::kEmbree;
+    o.threads = 2;
+    const BsdfTable table = Simulate(mesh, Material::Mirror(0.9), o);
+    const TabulatedBsdf bsdf(table);
+    const std::string path = TempPath("bsdfgen.bsdf");
+    WriteRglFile(path, bsdf, RglOptions{});
+    const RglFile file = RglFile::Read(path);
+    ASSERT_TRUE(file.isotropic());
+    const double lambda = table.wavelengths_nm.front();
+
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const std::size_t n = std::size_t(file.field("spectra").shape[3]);
+    double worst_node = 0.0;
+    std::vector<double> ratios;
+    for (std::size_t t = 0; t < file.theta_i_rad().size(); ++t) {
+        const double theta_deg = file.theta_i_rad()[t] * 180.0 / kPi;
+        const Direction wi = FromAngles(theta_deg, 360.0 * u(rng));
+        for (std::size_t j = 1; j + 1 < n; j += 2) {
+            for (std::size_t i = 1; i + 1 < n; i += 2) {
+                const auto wo = file.WarpPointToOutgoing(wi, double(i) / double(n - 1),
+                                                         double(j) / double(n - 1));
+                if (!wo || wo->z < 0.02) continue;
+                const double expected = bsdf.Eval(wi, *wo, lambda);
+                worst_node = std::max(worst_node, std::abs(file.Eval(wi, *wo, lambda) - expected) /
+                                                      std::max(expected, 1e-3));
+            }
+        }
+        // Random directions: within the bilinear bound of the stored values
+        // plus 3 standard errors of the table's bins around wo (the paths'
+        // noise makes the table vary on scales finer than the warp's cells).
+        const StoredSlice stored = Stored(file, 0, t, 0);
+        const Slice& slice = table.At(t, 0);
+        for (int k = 0; k < 400; ++k) {
+            const Direction w = FromAngles(theta_deg, 360.0 * u(rng));
+            const Direction wo = RandomUpper(rng, 75.0);
+            const double expected = bsdf.Eval(w, wo, lambda);
+            const double got = file.Eval(w, wo, lambda);
+            const CellBound b = BilinearBound(stored, file.OutgoingToWarpPoint(w, wo));
+            const double scale = b.interpolant > 0.0 ? got / b.interpolant : 0.0;
+            // The bins around wo, in the table's frame (wi rotated to φ = 0).
+            const double c = std::cos(-std::atan2(w.y, w.x)), sn = std::sin(-std::atan2(w.y, w.x));
+            const Direction r{c * wo.x - sn * wo.y, sn * wo.x + c * wo.y, wo.z};
+            const int W = table.grid.width;
+            const long ci = std::clamp(long((r.x + 1.0) * 0.5 * W), 0L, long(W) - 1);
+            const long cj = std::clamp(long((1.0 - r.y) * 0.5 * W), 0L, long(W) - 1);
+            double se = 0.0;
+            for (long dj = -1; dj <= 1; ++dj) {
+                for (long di = -1; di <= 1; ++di) {
+                    const long i = std::clamp(ci + di, 0L, long(W) - 1);
+                    const long j = std::clamp(cj + dj, 0L, long(W) - 1);
+                    se = std::max(se, double(slice.standard_error[std::size_t(j * W + i)]));
+                }
+            }
+            ratios.push_back(std::abs(got - expected) /
+                             ((b.spread + 2.0 * b.curvature) * scale + 3.0 * se +
+                              4 * kFloatEpsilon * expected + 1e-9));
+        }
+        // Energy: the file and the table integrated by one quadrature (the
+        // midpoints of a 256² grid of direction cosines, dω·cos θ = dx dy)
+        // differ by the integral of the warp's interpolation error, which
+        // the trapezoid rule's error bounds: (h²/12)·mean |g_xx + g_yy| in
+        // the sample space, from the stored g's second differences, doubled
+        // for the warp density's deviation from D/(4σ) (and the estimate).
+        const StoredSlice g = Stored(file, 0, t, 0);
+        double curvature = 0.0;
+        for (long j = 1; j + 1 < long(n); ++j) {
+            for (long i = 1; i + 1 < long(n); ++i) {
+                curvature += std::abs(g.at(i + 1, j) - 2 * g.at(i, j) + g.at(i - 1, j)) +
+                             std::abs(g.at(i, j + 1) - 2 * g.at(i, j) + g.at(i, j - 1));
+            }
+        }
+        curvature /= double((n - 2) * (n - 2)) * 12.0;
+        const Direction wi0 = FromAngles(theta_deg, 0.0);
+        const int m = 256;
+        double table_sum = 0.0, file_sum = 0.0;
+        for (int j = 0; j < m; ++j) {
+            for (int i = 0; i < m; ++i) {
+                const double x = -1.0 + (2.0 * i + 1.0) / m, y = -1.0 + (2.0 * j + 1.0) / m;
+                if (x * x + y * y >= 1.0) continue;
+                const Direction wo{x, y, std::sqrt(1.0 - x * x - y * y)};
+                table_sum += bsdf.Eval(wi0, wo, lambda);
+                file_sum += file.Eval(wi0, wo, lambda);
+            }
+        }
+        const double table_r = table_sum * 4.0 / (m * m), file_r = file_sum * 4.0 / (m * m);
+        EXPECT_NEAR(file_r, table_r, 2.0 * curvature) << "θi " << theta_deg;
+        // The file's own quadrature (through the warp) integrates the same.
+        const double warp_r = file.HemisphericalReflectance(wi0, lambda);
+        // (2 %: the 256² grid resolves the narrowest lobe here, normal
+        // incidence, to about that.)
+        EXPECT_NEAR(warp_r, file_r, 0.02 * file_r) << "θi " << theta_deg;
+        std::printf(
+            "bsdfgen θi %.0f: reflectance file %.4f (warp quadrature %.4f), table %.4f "
+            "(bins %.4f), bound %.4f\n",
+            theta_deg, file_r, warp_r, table_r, table.At(t, 0).energy.reflected(), 2.0 * curvature);
+    }
+    EXPECT_LE(worst_node, 20 * kFloatEpsilon);
+    ExpectWithinBound(ratios, std::numeric_limits<double>::infinity());
+    std::remove(path.c_str());
+}
+
+// ---------------------------------------------------------------------------
+// Bad input.
+
+std::string ReadBytes(const std::string& path) { return ReadFileToString(path); }
+void WriteBytes(const std::string& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// DataError whose message contains every one of `parts`.
+void ExpectDataError(const std::string& path, const std::vector<std::string>& parts) {
+    try {
+        RglFile::Read(path);
+        ADD_FAILURE() << "no error for " << path;
+    } catch (const DataError& e) {
+        const std::string what = e.what();
+        for (const std::string& part : parts) {
+            EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
+        }
+    }
+}
+
+TEST_F(RglGgx, TruncatedFileGivesDataError) {
+    const std::string bytes = ReadBytes(*path_);
+    const std::string cut = TempPath("cut.bsdf");
+    // In the header, in the field table, in the data of the last field.
+    for (std::size_t length : {std::size_t(10), std::size_t(60), bytes.size() - 100}) {
+        WriteBytes(cut, bytes.substr(0, length));
+        ExpectDataError(cut, {cut, "truncated"});
+    }
+    WriteBytes(cut, bytes.substr(0, bytes.size() - 100));
+    ExpectDataError(cut, {"'spectra'", "offset"});
+    std::remove(cut.c_str());
+}
+
+TEST_F(RglGgx, ForeignFileGivesDataError) {
+    const std::string exr = TempPath("exr.bsdf");
+    WriteBsdfFile(exr, *table_);
+    EXPECT_FALSE(LooksLikeRglFile(exr));
+    ExpectDataError(exr, {exr, "not an RGL tensor file", "OpenEXR", "bsdfgen info"});
+    const std::string text = TempPath("text.bsdf");
+    WriteBytes(text, "this is no tensor file, only some words long enough");
+    EXPECT_FALSE(LooksLikeRglFile(text));
+    ExpectDataError(text, {text, "not an RGL tensor file"});
+    EXPECT_FALSE(LooksLikeRglFile(TempPath("does-not-exist.bsdf")));
+    EXPECT_THROW(RglFile::Read(TempPath("does-not-exist.bsdf")), IoError);
+    std::remove(exr.c_str());
+    std::remove(text.c_str());
+}
+
+TEST_F(RglGgx, BadHeaderOrFieldTableGivesDataError) {
+    const std::string bytes = ReadBytes(*path_);
+    const std::string bad = TempPath("bad.bsdf");
+    std::string b = bytes;
+    b[12] = 2;  // version 2.0
+    WriteBytes(bad, b);
+    ExpectDataError(bad, {bad, "version 2.0"});
+    // theta_i's dtype: int32 (same size) instead of float32. The entry is
+    // name length (2), name, ndim (2), dtype (1).
+    b = bytes;
+    const std::size_t theta = b.find("theta_i");
+    b[theta + 7 + 2] = char(TensorDtype::kInt32);
+    WriteBytes(bad, b);
+    ExpectDataError(bad, {"'theta_i'", "int32", "expected float32"});
+    b = bytes;
+    b[theta + 7 + 2] = 42;
+    WriteBytes(bad, b);
+    ExpectDataError(bad, {"'theta_i'", "unknown dtype"});
+    // A missing field: 'sigma' renamed.
+    b = bytes;
+    b[b.find("sigma") + 4] = 'x';
+    WriteBytes(bad, b);
+    ExpectDataError(bad, {"'sigma'", "measured BSDF needs"});
+    // vndf's φ dimension disagreeing with phi_i.
+    b = bytes;
+    const std::size_t vndf = b.find("vndf");
+    b[vndf + 4 + 2 + 1 + 8] = 2;
+    WriteBytes(bad, b);
+    ExpectDataError(bad, {"'vndf'", "expected"});
+    std::remove(bad.c_str());
+}
+
+// ---------------------------------------------------------------------------
+// Tables the format cannot hold: refused before anything is written.
+
+TEST(RglRefusals, NamesWhatToRunInstead) {
+    auto ggx = [](const Direction& wi, const Direction& wo, std::size_t) {
+        return GgxBrdf(wi, wo, 0.3, 0.3, 1.0);
+    };
+    const std::string path = TempPath("refused.bsdf");
+    WriteBytes(path, "previous content");
+    auto expect_refused = [&](const BsdfTable& table, const RglOptions& options,
+                              const std::string& part) {
+        try {
+            CheckRglExportable(table, options);
+            ADD_FAILURE() << "no refusal, expected one naming " << part;
+        } catch (const InvalidArgument& e) {
+            EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+        }
+        if (!table.slices.empty()) {
+            EXPECT_THROW(WriteRglFile(path, TabulatedBsdf(table), options), InvalidArgument);
+            EXPECT_EQ(ReadBytes(path), "previous content");
+        }
+    };
+    // Light from below only.
+    std::vector<IncidentDirection> below = {{0.0, 0.0, true}, {30.0, 0.0, true}};
+    expect_refused(AnalyticTable(16, below, {550.0}, ggx), RglOptions{}, "--side above");
+    // A Klems basis: neither a θ list nor a grid.
+    BsdfTable klems = AnalyticTable(8, KlemsBasis("klems-quarter"), {550.0}, ggx);
+    expect_refused(klems, RglOptions{}, "--incident-grid");
+    // On a summary (no bins) as well.
+    klems.slices.clear();
+    expect_refused(klems, RglOptions{}, "Klems");
+    // Options that do not fit the table.
+    const BsdfTable iso = AnalyticTable(16, ThetaList({0.0, 40.0}), {550.0}, ggx);
+    RglOptions options;
+    options.phi_i_count = 3;
+    expect_refused(iso, options, "phi_i_count 3");
+    options = RglOptions{};
+    options.warp_resolution = 2;
+    expect_refused(iso, options, "warp_resolution");
+    std::vector<IncidentDirection> grid;
+    for (double phi : {0.0, 120.0, 240.0}) grid.push_back({30.0, phi, false});
+    options = RglOptions{};
+    options.phi_i_count = 2;
+    expect_refused(AnalyticTable(16, grid, {550.0}, ggx), options, "isotropic");
+    EXPECT_NO_THROW(CheckRglExportable(iso, RglOptions{}));
+    std::remove(path.c_str());
 }
 
 }  // namespace
