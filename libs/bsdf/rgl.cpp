@@ -35,8 +35,12 @@ constexpr double kAngleToleranceDeg = 1e-9;
 // The NDF written is (1 − f)·D_backscatter + f/π: the floor keeps D > 0, so
 // that every outgoing direction has warp nodes near it (a lobe the
 // backscatter misses — a diffraction order, multiple scattering — is still
-// sampled, coarsely) and the stored f·cos θo·4σ/D stays finite.
-constexpr double kNdfFloorFraction = 0.05;
+// sampled, coarsely) and the stored f·cos θo·4σ/D stays finite. f = 0.1: on
+// a GGX table (α 0.3) at n = 32 the 99th percentile of the relative error
+// over the hemisphere is 3.6 % at f = 0.05, 2.4 % at 0.1, 1.3 % at 0.2, with
+// the median flat (0.19, 0.17, 0.14 %); a larger floor takes nodes from
+// narrow lobes, whose peaks it then resolves less well.
+constexpr double kNdfFloorFraction = 0.1;
 constexpr int kNdfIterations = 100;
 constexpr double kNdfTolerance = 1e-7;
 

@@ -347,7 +347,7 @@ TEST_F(RglGgx, AnywhereWithinTheIncidentInterpolationSpread) {
         const double b = bsdf_->Eval(FromAngles(hi, phi), wo, lambda);
         const double spread = std::max({a, b, expected}) - std::min({a, b, expected});
         // 5 %: the bilinear error at the θ nodes (99 % of the points within
-        // 3.6 %, BetweenNodesWithinTheBilinearBound).
+        // 2.4 %, BetweenNodesWithinTheBilinearBound).
         ratios.push_back(std::abs(got - expected) / (spread + 0.05 * expected + 1e-6));
         if (expected > 1e-2) rel_errors.push_back(std::abs(got - expected) / expected);
     }

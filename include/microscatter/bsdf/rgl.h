@@ -29,10 +29,12 @@ namespace microscatter::bsdf {
 
 struct RglOptions {
     // n: every 2D grid of the file is n × n nodes (ndf, sigma, the VNDF warp,
-    // and the luminance and spectra in the warp's sample space). 32 keeps a
-    // spectral, isotropic file of 9 incident angles and 8 wavelengths under
-    // 0.5 MB and reproduces a smooth lobe to about 1 % (docs/formats/rgl.md
-    // gives the error against n); 4 <= n <= 512.
+    // and the luminance and spectra in the warp's sample space). The error
+    // between nodes falls as 1/n² (on a GGX table, α 0.3, the median relative
+    // error over the hemisphere is 0.9 %, 0.17 %, 0.05 % at n = 16, 32, 64);
+    // 32 keeps a spectral isotropic file of 9 incident angles and 8
+    // wavelengths at 0.4 MB, an anisotropic one of 9 × 13 azimuths at 5 MB.
+    // 4 <= n <= 512.
     int warp_resolution = 32;
     // Incident polar angles: 0 takes the table's own θ values (the loaders
     // then interpolate between the same angles as TabulatedBsdf), N >= 1
