@@ -523,6 +523,7 @@ TEST(RglBsdfgen, SimulatedTableNodesBoundsAndReflectance) {
             theta_deg, file_r, warp_r, table_r, table.At(t, 0).energy.reflected(), 2.0 * curvature);
     }
     EXPECT_LE(worst_node, 20 * kFloatEpsilon);
+    std::printf("bsdfgen nodes: worst relative error %.3g\n", worst_node);
     ExpectWithinBound(ratios, std::numeric_limits<double>::infinity());
     std::remove(path.c_str());
 }
