@@ -45,7 +45,8 @@ struct RglOptions {
     // isotropic (they rotate by the camera azimuth); N must then be 0 or 1. A
     // θ × φ grid gets its azimuths mapped to [-180°, 180°] plus both ends
     // (the loaders require the full circle and do not wrap), or N >= 3
-    // uniform azimuths over [-180°, 180°] (N <= 2 would read as isotropic).
+    // uniform azimuths over [-180°, 180°] (N <= 2 would read as isotropic);
+    // the ends are the float32 values just inside ±π, which atan2 reaches.
     int phi_i_count = 0;
     // Weights of the wavelengths in the `luminance` field (the loaders'
     // importance sampling only; it never changes a value) and in the NDF's
