@@ -13,6 +13,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -197,7 +198,7 @@ class RglGgx : public ::testing::Test {
         delete file_;
         delete bsdf_;
         delete table_;
-        std::remove(path_->c_str());
+        if (!std::getenv("RGL_KEEP")) std::remove(path_->c_str());
         delete path_;
     }
     static BsdfTable* table_;
@@ -247,6 +248,7 @@ TEST_F(RglGgx, RoundTripFieldsShapesDtypesOffsets) {
     const std::string summary = f.Summary();
     EXPECT_NE(summary.find("spectra"), std::string::npos);
     EXPECT_NE(summary.find("isotropic: yes"), std::string::npos);
+    std::printf("%s", summary.c_str());
 }
 
 // At the nodes of the warp the stored value is the table's, divided by the
