@@ -13,7 +13,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -198,7 +197,7 @@ class RglGgx : public ::testing::Test {
         delete file_;
         delete bsdf_;
         delete table_;
-        if (!std::getenv("RGL_KEEP")) std::remove(path_->c_str());
+        std::remove(path_->c_str());
         delete path_;
     }
     static BsdfTable* table_;
