@@ -328,6 +328,43 @@ TEST_F(RglGgx, BetweenNodesWithinTheBilinearBound) {
         rel_errors.back(), worst_analytic);
 }
 
+// Energy: the file's hemispherical reflectance (its own quadrature through
+// the warp, 64² points) against the table's (a 256² midpoint grid of
+// direction cosines, dω·cos θ = dx dy). They differ by the integral of the
+// interpolation error, which the trapezoid rule's error bounds:
+// (h²/12)·mean |g_xx + g_yy| over the sample space, from the stored g's second
+// differences (doubled, as above), plus the two quadratures' own error (the
+// grid's, 0.1 % against a 1024² grid here).
+TEST_F(RglGgx, ReflectanceWithinTheTrapezoidBound) {
+    for (std::size_t t : {std::size_t(0), std::size_t(4), std::size_t(8)}) {
+        const double theta_deg = file_->theta_i_rad()[t] * 180.0 / kPi;
+        const Direction wi = FromAngles(theta_deg, 0.0);
+        const StoredSlice g = Stored(*file_, 0, t, 0);
+        double curvature = 0.0;
+        for (long j = 1; j + 1 < long(g.n); ++j) {
+            for (long i = 1; i + 1 < long(g.n); ++i) {
+                curvature += std::abs(g.at(i + 1, j) - 2 * g.at(i, j) + g.at(i - 1, j)) +
+                             std::abs(g.at(i, j + 1) - 2 * g.at(i, j) + g.at(i, j - 1));
+            }
+        }
+        curvature /= double((g.n - 2) * (g.n - 2)) * 12.0;
+        const int m = 256;
+        double sum = 0.0;
+        for (int j = 0; j < m; ++j) {
+            for (int i = 0; i < m; ++i) {
+                const double x = -1.0 + (2.0 * i + 1.0) / m, y = -1.0 + (2.0 * j + 1.0) / m;
+                if (x * x + y * y >= 1.0) continue;
+                sum += bsdf_->Eval(wi, {x, y, std::sqrt(1.0 - x * x - y * y)}, 450.0);
+            }
+        }
+        const double table_r = sum * 4.0 / (m * m);
+        const double file_r = file_->HemisphericalReflectance(wi, 450.0);
+        std::printf("GGX θi %.0f: reflectance file %.4f, table %.4f, bound %.4f\n", theta_deg,
+                    file_r, table_r, 2.0 * curvature + 0.001 * table_r);
+        EXPECT_NEAR(file_r, table_r, 2.0 * curvature + 0.001 * table_r) << "θi " << theta_deg;
+    }
+}
+
 // Anywhere (wi between θ nodes too): the loaders interpolate in θ_i at a fixed
 // point of the sample space, TabulatedBsdf at a fixed wo; both are linear
 // between the same two slices, so they differ by at most the spread of the
