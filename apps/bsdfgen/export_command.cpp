@@ -17,8 +17,9 @@ namespace bsdfgen {
 void AddExportOptions(CLI::App* cmd, ExportArgs& a) {
     cmd->add_option("file", a.input, "BSDF file (from bsdfgen run)")->required();
     cmd->add_option("--format", a.format,
-                    "radiance-klems (WINDOW XML Klems matrices, Radiance's BSDF material) or merl "
-                    "(MERL binary: isotropic RGB front reflection)")
+                    "radiance-klems (WINDOW XML Klems matrices, Radiance's BSDF material), rgl "
+                    "(the RGL tensor file of Mitsuba 3's and pbrt-v4's measured BSDF: spectral "
+                    "front reflection) or merl (MERL binary: isotropic RGB front reflection)")
         ->required();
     cmd->add_option("--basis", a.basis,
                     "radiance-klems: full (145 patches), half (73), quarter (41)")
@@ -31,13 +32,17 @@ void AddExportOptions(CLI::App* cmd, ExportArgs& a) {
            "radiance-klems: front (light from above, +z), back (from below) or both (every "
            "side the table has)")
         ->capture_default_str();
+    cmd->add_option("--warp-resolution", a.warp_resolution,
+                    "rgl: n x n nodes of each of the file's 2D grids (the error between nodes "
+                    "falls as 1/n^2)")
+        ->capture_default_str();
     cmd->add_option("--merl-tolerance", a.merl_tolerance,
                     "merl: refuse (writing nothing) if the file's hemispherical reflectance "
                     "differs from the table's by more than this at any incident angle "
                     "(luminance, fraction of the incident light)")
         ->capture_default_str();
     cmd->add_option("-o,--output", a.output,
-                    "file to write (.xml for radiance-klems, .binary for merl)")
+                    "file to write (.xml for radiance-klems, .bsdf for rgl, .binary for merl)")
         ->required();
 }
 
@@ -63,6 +68,8 @@ void RunExport(const ExportArgs& a) {
             fmt::format("--merl-tolerance {}: must be > 0", a.merl_tolerance));
     }
     options.merl_tolerance = a.merl_tolerance;
+    options.rgl.warp_resolution = a.warp_resolution;
+    options.rgl.Validate();
     // Refuse what the format cannot hold before reading the slices.
     bs::CheckExport(bs::ReadBsdfSummary(a.input), format, options);
     const bs::BsdfTable table = bs::ReadBsdfFile(a.input);
@@ -75,8 +82,11 @@ std::vector<PlannedExport> PlanExports(const std::vector<std::string>& specs,
                                        const std::string& incident_basis,
                                        bs::ExportOptions* options) {
     *options = MakeExportOptions(incident_basis.empty() ? "full" : incident_basis, "E", "both");
+    // What the checks look at: the incident directions (the wavelengths are
+    // decided later, and any list passes).
     bs::BsdfTable summary;
     summary.incident = incident;
+    summary.wavelengths_nm = {550.0};
     std::vector<PlannedExport> out;
     for (const std::string& spec : specs) {
         const std::size_t colon = spec.find(':');

@@ -13,6 +13,7 @@ namespace bsdfgen {
 struct ExportArgs {
     std::string input, output, format, basis = "full", illuminant = "E", side = "both";
     double merl_tolerance = 0.02;
+    int warp_resolution = 32;
 };
 // Adds the `export` subcommand's options.
 void AddExportOptions(CLI::App* cmd, ExportArgs& args);

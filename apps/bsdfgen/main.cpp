@@ -392,7 +392,7 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
     cmd->add_option("--pictures", a.pictures, "folder for PNG pictures of every slice");
     cmd->add_option("--export", a.exports,
                     "also write FORMAT:PATH beside the result (repeatable; formats as in "
-                    "'bsdfgen export': radiance-klems, merl), checked before the work");
+                    "'bsdfgen export': radiance-klems, rgl, merl), checked before the work");
     cmd->add_flag("--json", a.json, "print the result's summary as JSON");
     cmd->add_flag("--quiet", a.quiet, "no progress bar");
 }
@@ -674,7 +674,7 @@ int main(int argc, char** argv) {
     auto* info = app.add_subcommand(
         "info",
         "Per slice: incidence, energy terms, errors, cost; for an exported file (Radiance XML, "
-        "MERL), what its loader sees");
+        "RGL, MERL), what its loader sees");
     info->add_option("file", info_path, "BSDF file, or a file bsdfgen export wrote")->required();
     info->add_flag("--json", info_json, "machine-readable output");
 
@@ -695,7 +695,9 @@ int main(int argc, char** argv) {
 
     bsdfgen::ExportArgs export_args;
     auto* exporter = app.add_subcommand(
-        "export", "Write a BSDF file in a renderer's format: Radiance / WINDOW XML, MERL");
+        "export",
+        "Write a BSDF file in a renderer's format: Radiance / WINDOW XML, RGL (Mitsuba 3, "
+        "pbrt-v4), MERL");
     bsdfgen::AddExportOptions(exporter, export_args);
 
     auto* devices = app.add_subcommand("devices", "List the OpenCL devices --device can name");

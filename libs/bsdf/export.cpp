@@ -22,6 +22,7 @@ struct FormatName {
 };
 constexpr FormatName kFormats[] = {
     {ExportFormat::kRadianceKlems, "radiance-klems"},
+    {ExportFormat::kRgl, "rgl"},
     {ExportFormat::kMerl, "merl"},
 };
 
@@ -54,11 +55,36 @@ void CheckExport(const BsdfTable& summary, ExportFormat format, const ExportOpti
         case ExportFormat::kRadianceKlems:
             CheckKlemsExportable(summary, options.klems);
             return;
+        case ExportFormat::kRgl:
+            CheckRglExportable(summary, options.rgl);
+            return;
         case ExportFormat::kMerl:
             CheckMerlExportable(summary);
             return;
     }
 }
+
+namespace {
+
+// The mean transmitted share of the slices from above: what a
+// reflection-only format leaves out.
+std::string TransmissionLeftOut(const BsdfTable& table) {
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (const Slice& s : table.slices) {
+        if (s.incident.from_below) continue;
+        sum += s.energy.transmitted();
+        ++count;
+    }
+    const double mean = count > 0 ? sum / double(count) : 0.0;
+    if (mean < 1e-6) return "";
+    return fmt::format(
+        "; front reflection only: the table's transmission (a mean {:.4f} of the incident light "
+        "from above) is not in the file",
+        mean);
+}
+
+}  // namespace
 
 std::string ExportTable(const BsdfTable& table, ExportFormat format, const ExportOptions& options,
                         const std::string& path) {
@@ -69,6 +95,11 @@ std::string ExportTable(const BsdfTable& table, ExportFormat format, const Expor
             WriteKlemsFile(path, doc);
             return fmt::format("{}: Radiance / WINDOW XML, {}, {} matrices", path, doc.basis_name,
                                doc.matrices.size());
+        }
+        case ExportFormat::kRgl: {
+            WriteRglFile(path, TabulatedBsdf(table), options.rgl);
+            return fmt::format("{}: RGL tensor file (Mitsuba 3 measured, pbrt-v4 measured){}", path,
+                               TransmissionLeftOut(table));
         }
         case ExportFormat::kMerl: {
             const TabulatedBsdf bsdf(table);
@@ -97,8 +128,8 @@ std::string ExportTable(const BsdfTable& table, ExportFormat format, const Expor
             return fmt::format(
                 "{}: MERL binary (isotropic RGB front reflection); hemispherical reflectance "
                 "within {:.4f} of the table's (luminance, fraction of the incident light; worst "
-                "at theta_i = {} deg)",
-                path, error, worst.theta_deg);
+                "at theta_i = {} deg){}",
+                path, error, worst.theta_deg, TransmissionLeftOut(table));
         }
     }
     return {};
@@ -113,6 +144,7 @@ std::string DetectBsdfFileFormat(const std::string& path) {
     if (bytes.size() >= 4 && bytes.substr(0, 4) == std::string_view("\x76\x2f\x31\x01", 4)) {
         return "bsdf";
     }
+    if (LooksLikeRglFile(path)) return "rgl";
     if (bytes.size() >= 12) {
         int dims[3];
         std::memcpy(dims, head, sizeof(dims));
@@ -131,9 +163,10 @@ std::string DescribeExportedFile(const std::string& path) {
     const std::string kind = DetectBsdfFileFormat(path);
     if (kind == "radiance-klems") return DescribeKlems(ReadKlemsFile(path));
     if (kind == "merl") return MerlBrdf::Read(path).Describe();
+    if (kind == "rgl") return RglFile::Read(path).Summary();
     throw DataError(fmt::format(
         "{}: neither a microscatter BSDF file (OpenEXR) nor an exported one (Radiance / WINDOW "
-        "XML, MERL binary)",
+        "XML, RGL tensor file, MERL binary)",
         path));
 }
 

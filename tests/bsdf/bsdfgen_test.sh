@@ -71,6 +71,13 @@ grep -q "Reflection Back .*mean 0.5000" "$work/klems.txt" || fail "info XML ener
     2>/dev/null || fail "export"
 cmp -s <(grep -v "^<!--" "$work/klems.xml") <(grep -v "^<!--" "$work/again.xml") ||
     fail "run --export and export differ"
+# RGL (Mitsuba 3, pbrt-v4): from a table at one azimuth; info reads it back.
+"$tool" run --generate hemispheres:size=10x10 --material conductor:gold --mode GM --res 16 \
+    --theta-i 0,20,40,60,80 --samples 1024 --quiet -o "$work/iso.bsdf" \
+    --export "rgl:$work/iso_rgl.bsdf" >/dev/null 2>"$work/rgl.err" || fail "rgl: $(cat "$work/rgl.err")"
+"$tool" info "$work/iso_rgl.bsdf" >"$work/rgl.txt" || fail "info on the RGL file"
+grep -q "isotropic: yes" "$work/rgl.txt" || fail "info RGL: $(cat "$work/rgl.txt")"
+grep -q "spectra  *float32  *\[1, 5, 8, 32, 32\]" "$work/rgl.txt" || fail "RGL fields: $(cat "$work/rgl.txt")"
 set +e
 "$tool" export "$work/flat.bsdf" --format radiance-klems -o "$work/no.xml" 2>"$work/exp.err"
 rc=$?

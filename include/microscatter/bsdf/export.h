@@ -1,5 +1,5 @@
 // Exporting a BSDF table to the formats renderers load
-// (docs/formats/radiance-klems.md, merl.md): one entry point for the tools,
+// (docs/formats/radiance-klems.md, rgl.md, merl.md): one entry point for the tools,
 // which checks before any work that the format can hold what is asked, and
 // a reader that tells which format a file is in and what its loader sees.
 #pragma once
@@ -8,19 +8,21 @@
 #include <string_view>
 
 #include "microscatter/bsdf/klems.h"
+#include "microscatter/bsdf/rgl.h"
 #include "microscatter/bsdf/table.h"
 
 namespace microscatter::bsdf {
 
-enum class ExportFormat { kRadianceKlems, kMerl };
-// "radiance-klems", "merl"; InvalidArgument listing them otherwise.
+enum class ExportFormat { kRadianceKlems, kRgl, kMerl };
+// "radiance-klems", "rgl", "merl"; InvalidArgument listing them otherwise.
 ExportFormat ParseExportFormat(std::string_view name);
 std::string_view ExportFormatName(ExportFormat format);
-// The allowed names, for help texts: "radiance-klems|merl".
+// The allowed names, for help texts: "radiance-klems|rgl|merl".
 std::string ExportFormatNames();
 
 struct ExportOptions {
     KlemsExportOptions klems;
+    RglOptions rgl;
     // MERL: the largest difference allowed, at any of the table's incident
     // directions, between the file's hemispherical reflectance (through the
     // published lookup) and the table's, as luminance in fractions of the
@@ -38,10 +40,12 @@ std::string ExportTable(const BsdfTable& table, ExportFormat format, const Expor
                         const std::string& path);
 
 // The kind of file at `path` by its first bytes: "bsdf" (microscatter's
-// OpenEXR table), "radiance-klems" (WINDOW XML), "merl", or "" if none.
+// OpenEXR table), "radiance-klems" (WINDOW XML), "rgl" (the RGL tensor file
+// Mitsuba 3 and pbrt-v4 read), "merl", or "" if none.
 std::string DetectBsdfFileFormat(const std::string& path);
 
-// What the format's loader sees (DescribeKlems, MerlBrdf::Describe);
+// What the format's loader sees (DescribeKlems, RglFile::Summary,
+// MerlBrdf::Describe);
 // DataError naming the file and what is wrong for a damaged or foreign file.
 std::string DescribeExportedFile(const std::string& path);
 
