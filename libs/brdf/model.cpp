@@ -6,6 +6,7 @@
 
 #include "microscatter/brdf/microfacet.h"
 #include "microscatter/brdf/ridged.h"
+#include "microscatter/brdf/sinusoid.h"
 #include "microscatter/core/error.h"
 
 namespace microscatter::brdf {
@@ -16,7 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 const std::vector<std::string>& ModelNames() {
-    static const std::vector<std::string> names = {"ridged", "beckmann", "ggx"};
+    static const std::vector<std::string> names = {"ridged", "sinusoid", "beckmann", "ggx"};
     return names;
 }
 
@@ -30,6 +31,19 @@ std::unique_ptr<Brdf> MakeModel(const ModelOptions& options) {
         p.rho_d = options.rho_d;
         p.ior = options.ior;
         return std::make_unique<RidgedBrdf>(p);
+    }
+    if (options.model == "sinusoid") {
+        SinusoidParams p;
+        p.profile = ParseSinusoidProfile(options.profile);
+        p.amplitude_um = options.amplitude_um;
+        p.wavelength_u_um = options.wavelength_u_um;
+        p.wavelength_v_um = options.wavelength_v_um;
+        p.alpha_u = options.alpha_u;
+        p.alpha_v = options.alpha_v;
+        p.eta = options.eta;
+        p.rho_d = options.rho_d;
+        p.ior = options.ior;
+        return std::make_unique<SinusoidBrdf>(p);
     }
     if (options.model == "beckmann" || options.model == "ggx") {
         const MicrofacetModel kind =

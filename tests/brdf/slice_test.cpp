@@ -264,12 +264,18 @@ TEST(MakeModel, BuildsByNameAndRejectsUnknownNames) {
     EXPECT_NE(MakeModel(o)->Describe().find("ridged"), std::string::npos);
     o.model = "ggx";
     EXPECT_NE(MakeModel(o)->Describe().find("ggx"), std::string::npos);
+    o.model = "sinusoid";
+    o.profile = "1d";
+    o.amplitude_um = 3.0;
+    EXPECT_NE(MakeModel(o)->Describe().find("sinusoid(profile=1d, A_um=3"), std::string::npos);
+    o.profile = "2d";
+    EXPECT_THROW(MakeModel(o), InvalidArgument);
     o.model = "phong";
     try {
         MakeModel(o);
         ADD_FAILURE();
     } catch (const InvalidArgument& e) {
-        EXPECT_NE(std::string(e.what()).find("allowed ridged, beckmann, ggx"), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("allowed ridged, sinusoid, beckmann, ggx"), std::string::npos);
     }
     const Vec3 w{0.3, -0.4, std::sqrt(0.75)};
     const Vec3 r = LocalToWorld(WorldToLocal(w, 37.0), 37.0);

@@ -1,6 +1,7 @@
 // Building a model by name, for tools and studies that let the user pick one:
-// "ridged" (C3, ridged.h), "beckmann" and "ggx" (Torrance–Sparrow with
-// height-correlated Smith masking and dielectric Fresnel, microfacet.h).
+// "ridged" (C3, ridged.h), "sinusoid" (C4 App. B, sinusoid.h), "beckmann" and
+// "ggx" (Torrance–Sparrow with height-correlated Smith masking and dielectric
+// Fresnel, microfacet.h).
 #pragma once
 
 #include <memory>
@@ -16,12 +17,19 @@ class IorModel;
 namespace microscatter::brdf {
 
 struct ModelOptions {
-    std::string model = "ridged";  // "ridged", "beckmann", "ggx"
+    std::string model = "ridged";  // "ridged", "sinusoid", "beckmann", "ggx"
     double theta_r_deg = 10.0;     // ridged only: ridge angle, (0, 90)
-    double alpha_u = 0.1;          // roughness along u (x of the local frame), > 0
-    double alpha_v = 0.1;          // roughness along v, > 0
-    double eta = 1.5;              // relative refractive index, > 0
-    double rho_d = 0.2;            // ridged only: diffuse reflectance of Eq 6, [0, 1]
+    // Roughness along u (x of the local frame) and v, > 0 (sinusoid: >= 0,
+    // both 0 for smooth facets).
+    double alpha_u = 0.1;
+    double alpha_v = 0.1;
+    double eta = 1.5;    // relative refractive index, > 0
+    double rho_d = 0.2;  // ridged and sinusoid: diffuse reflectance of C3 Eq 6, [0, 1]
+    // sinusoid only (SinusoidParams): "product" or "1d", A and λu, λv in µm.
+    std::string profile = "product";
+    double amplitude_um = 9.0;
+    double wavelength_u_um = 150.0;
+    double wavelength_v_um = 50.0;
     // A dispersive index instead of eta (spectral::ParseIorSpec: "bk7",
     // "water", "cauchy:...", a metal for beckmann/ggx); null: eta.
     std::shared_ptr<const spectral::IorModel> ior;
