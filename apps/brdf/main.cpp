@@ -1,5 +1,6 @@
-// brdf: analytic BRDFs (the ridged model of C3, Beckmann and GGX) as slices in
-// bsdfgen's layout, C3's contrast study, checkerboard pictures, and error
+// brdf: analytic BRDFs (the ridged model of C3, the sinusoid of C4 App. B,
+// Beckmann and GGX) as slices in bsdfgen's layout, C3's contrast study and
+// C4's orientation contrast, checkerboard and smiley pictures, and error
 // metrics between slices. Parses, calls microscatter::brdf, prints.
 #include <fmt/format.h>
 
@@ -37,20 +38,37 @@ constexpr const char* kGenerator = "microscatter brdf 0.1.0";
 struct ModelArgs {
     mb::ModelOptions options;
     std::string ior = "1.5";
+    CLI::Option* model = nullptr;
     CLI::Option* theta_r = nullptr;
     CLI::Option* rho_d = nullptr;
+    std::vector<CLI::Option*> sinusoid;  // --profile, --amplitude, --lambda-u, --lambda-v
 };
 
 void AddModelOptions(CLI::App* cmd, ModelArgs& a, bool with_model) {
     if (with_model) {
-        cmd->add_option("--model", a.options.model, "ridged (C3), beckmann or ggx")
-            ->capture_default_str();
+        a.model = cmd->add_option("--model", a.options.model,
+                                  "ridged (C3), sinusoid (C4 App. B), beckmann or ggx")
+                      ->capture_default_str();
         a.theta_r = cmd->add_option("--theta-r", a.options.theta_r_deg,
                                     "ridged: ridge angle (deg), (0, 90)")
                         ->capture_default_str();
+        a.sinusoid = {
+            cmd->add_option(
+                   "--profile", a.options.profile,
+                   "sinusoid: product A sin(2pi x/lu) sin(2pi y/lv), or 1d A sin(2pi x/lu)")
+                ->capture_default_str(),
+            cmd->add_option("--amplitude", a.options.amplitude_um, "sinusoid: A (um), > 0")
+                ->capture_default_str(),
+            cmd->add_option("--lambda-u", a.options.wavelength_u_um,
+                            "sinusoid: wavelength along u (um), > 0")
+                ->capture_default_str(),
+            cmd->add_option("--lambda-v", a.options.wavelength_v_um,
+                            "sinusoid: wavelength along v (um), > 0; product only")
+                ->capture_default_str()};
     }
     cmd->add_option("--alpha-u", a.options.alpha_u,
-                    "roughness along u (along the ridges; x at phi-s 0), > 0")
+                    "roughness along u (along the ridges; x at phi-s 0), > 0 (sinusoid: >= 0, "
+                    "0 for smooth facets)")
         ->capture_default_str();
     cmd->add_option("--alpha-v", a.options.alpha_v, "roughness across them (v), > 0")
         ->capture_default_str();
@@ -58,10 +76,10 @@ void AddModelOptions(CLI::App* cmd, ModelArgs& a, bool with_model) {
                     "refractive index of the material (in air): a number > 0, or a dispersive "
                     "index evaluated at --wavelength (bk7, water, cauchy:A,B, ...; see 'spectral')")
         ->capture_default_str();
-    a.rho_d =
-        cmd->add_option("--rho-d", a.options.rho_d,
-                        "ridged: diffuse reflectance of the subsurface term (C3 Eq 6), [0, 1]")
-            ->capture_default_str();
+    a.rho_d = cmd->add_option("--rho-d", a.options.rho_d,
+                              "ridged, sinusoid: diffuse reflectance of the subsurface term (C3 "
+                              "Eq 6), [0, 1]")
+                  ->capture_default_str();
 }
 
 // --ior: a number sets eta, anything else is an index model.
@@ -80,18 +98,24 @@ void ResolveIor(ModelArgs& a) {
     }
 }
 
-// The model, with ridged-only options refused for the microfacet models.
+// Options that belong to other models are refused, not ignored.
+void RefuseForeignOptions(const ModelArgs& a) {
+    const std::string& m = a.options.model;
+    auto refuse = [&](const CLI::Option* o, bool allowed, const char* owners) {
+        if (o != nullptr && o->count() > 0 && !allowed) {
+            throw ms::InvalidArgument(fmt::format("{} applies to --model {} only, not --model {}",
+                                                  o->get_name(), owners, m));
+        }
+    };
+    refuse(a.theta_r, m == "ridged", "ridged");
+    refuse(a.rho_d, m == "ridged" || m == "sinusoid", "ridged or sinusoid");
+    for (const CLI::Option* o : a.sinusoid) refuse(o, m == "sinusoid", "sinusoid");
+}
+
+// The model, with options of other models refused.
 std::unique_ptr<mb::Brdf> BuildModel(ModelArgs& a) {
     ResolveIor(a);
-    if (a.options.model != "ridged") {
-        for (const CLI::Option* o : {a.theta_r, a.rho_d}) {
-            if (o != nullptr && o->count() > 0) {
-                throw ms::InvalidArgument(
-                    fmt::format("{} applies to --model ridged only, not --model {}", o->get_name(),
-                                a.options.model));
-            }
-        }
-    }
+    RefuseForeignOptions(a);
     try {
         return mb::MakeModel(a.options);
     } catch (const ms::InvalidArgument& e) {
@@ -270,13 +294,89 @@ void RunEval(EvalArgs& a, const std::string& command_line) {
 
 struct ContrastArgs {
     ModelArgs model;
+    std::string study_name = "auto";
     mb::ContrastStudyOptions study;
     std::string tilt_plane = "across";
     std::string tilts = "-20,-10,0,10,20", rotations = "0,90,180", ridges = "5,10,15,20";
+    mb::OrientationContrastOptions orientation;
+    std::string azimuths = "0,45,90,135,180,225,270,315";
+    std::vector<CLI::Option*> c3_only, orientation_only;
     bool json = false;
 };
 
+// C4 §5 (Fig. 14): one pattern in two orientations under a circling light.
+void RunOrientation(ContrastArgs& a) {
+    a.orientation.light_azimuths_deg = ParseList(a.azimuths, "--light-azimuths");
+    mb::ValidateOrientationContrast(a.orientation);
+    const auto brdf = BuildModel(a.model);
+    const mb::OrientationContrastResult r = mb::RunOrientationContrast(*brdf, a.orientation);
+    const auto& o = r.options;
+    if (a.json) {
+        json rows = json::array();
+        for (std::size_t i = 0; i < o.light_azimuths_deg.size(); ++i) {
+            rows.push_back({{"light_phi_deg", o.light_azimuths_deg[i]},
+                            {"exposure_0", r.exposure_0[i]},
+                            {"exposure_90", r.exposure_90[i]},
+                            {"contrast", r.contrast[i]}});
+        }
+        ms::cli::PrintJson({{"study", "orientation"},
+                            {"model", r.model},
+                            {"camera_theta_deg", o.camera_theta_deg},
+                            {"camera_phi_deg", o.camera_phi_deg},
+                            {"light_theta_deg", o.light_theta_deg},
+                            {"wavelength_nm", o.wavelength_nm},
+                            {"azimuths", rows},
+                            {"mean_contrast", r.mean_contrast}});
+        return;
+    }
+    std::cout << fmt::format(
+        "orientation contrast (C4 Fig. 14): {}\ncamera at theta {} deg, phi {} deg; light at theta "
+        "{} deg\ncontrast = |H0 - H90| / (H0 + H90), H = f cos theta_l at sample rotation 0 and "
+        "90 deg\n\n  light phi   H(0)        H(90)       contrast\n",
+        r.model, o.camera_theta_deg, o.camera_phi_deg, o.light_theta_deg);
+    for (std::size_t i = 0; i < o.light_azimuths_deg.size(); ++i) {
+        std::cout << fmt::format("  {:>7} deg {:<11.5g} {:<11.5g} {:.4f}\n",
+                                 o.light_azimuths_deg[i], r.exposure_0[i], r.exposure_90[i],
+                                 r.contrast[i]);
+    }
+    std::cout << fmt::format("\nmean contrast: {:.4f}\n", r.mean_contrast);
+}
+
+// Options of the other study are refused, not ignored.
+void RefuseStudyOptions(const std::vector<CLI::Option*>& options, const std::string& study) {
+    for (const CLI::Option* o : options) {
+        if (o->count() > 0) {
+            throw ms::InvalidArgument(
+                fmt::format("{} does not apply to --study {}", o->get_name(), study));
+        }
+    }
+}
+
 void RunContrast(ContrastArgs& a) {
+    std::string study = a.study_name;
+    if (study == "auto") study = a.model.options.model == "ridged" ? "c3" : "orientation";
+    if (study != "c3" && study != "orientation") {
+        throw ms::InvalidArgument(
+            fmt::format("--study '{}': allowed auto, c3, orientation", a.study_name));
+    }
+    if (study == "orientation") {
+        RefuseStudyOptions(a.c3_only, study);
+        RunOrientation(a);
+        return;
+    }
+    RefuseStudyOptions(a.orientation_only, study);
+    if (a.model.options.model != "ridged") {
+        throw ms::InvalidArgument(fmt::format(
+            "--study c3 varies the ridge angle of the ridged model, not --model {}; use --study "
+            "orientation",
+            a.model.options.model));
+    }
+    if (a.model.theta_r->count() > 0) {
+        throw ms::InvalidArgument(
+            "--theta-r does not apply to --study c3: it varies the ridge angle over "
+            "--ridge-angles");
+    }
+    RefuseForeignOptions(a.model);
     if (a.tilt_plane == "across") {
         a.study.tilt_plane = mb::TiltPlane::kAcross;
     } else if (a.tilt_plane == "along") {
@@ -380,8 +480,15 @@ struct RenderArgs {
 };
 
 void RunRender(RenderArgs& a) {
-    if (a.pattern != "checker") {
-        throw ms::InvalidArgument(fmt::format("--pattern '{}': allowed checker", a.pattern));
+    if (a.pattern != "checker" && a.pattern != "smileys") {
+        throw ms::InvalidArgument(
+            fmt::format("--pattern '{}': allowed checker, smileys", a.pattern));
+    }
+    if (a.pattern == "smileys" && a.model.model->count() > 0) {
+        throw ms::InvalidArgument(
+            "--model does not apply to --pattern smileys: it draws the sinusoid (--amplitude, "
+            "--lambda-u, --lambda-v, --profile) on one diagonal and the ridges (--theta-r) on the "
+            "other");
     }
     ms::CheckOutputPath(a.output);
     const std::string ext = ms::LowerExtension(a.output);
@@ -395,8 +502,25 @@ void RunRender(RenderArgs& a) {
     mb::CheckerRenderOptions o = a.render;
     std::tie(o.width, o.height) = ParseResolution(a.res, "--res", 8192);
     mb::ValidateCheckerRender(o);
-    const auto brdf = BuildModel(a.model);
-    const mb::RadianceImage radiance = mb::RenderChecker(*brdf, o);
+    std::unique_ptr<mb::Brdf> brdf, ridges;
+    mb::RadianceImage radiance;
+    if (a.pattern == "smileys") {
+        // C4 Fig. 13: the sinusoid pair on one diagonal, the ridged pair on the other.
+        ResolveIor(a.model);
+        mb::ModelOptions sinusoid = a.model.options, ridged = a.model.options;
+        sinusoid.model = "sinusoid";
+        ridged.model = "ridged";
+        try {
+            brdf = mb::MakeModel(sinusoid);
+            ridges = mb::MakeModel(ridged);
+        } catch (const ms::InvalidArgument& e) {
+            throw ms::InvalidArgument(fmt::format("--pattern smileys: {}", e.what()));
+        }
+        radiance = mb::RenderSmileys(*brdf, *ridges, o);
+    } else {
+        brdf = BuildModel(a.model);
+        radiance = mb::RenderChecker(*brdf, o);
+    }
     ms::image::FloatImage linear(radiance.width, radiance.height, 1, radiance.radiance);
     if (ext == ".exr") {
         ms::image::WriteImage(a.output, linear);
@@ -421,8 +545,8 @@ void RunRender(RenderArgs& a) {
         t.exposure_ev = static_cast<float>(std::log2(scale));
         ms::image::WriteImage(a.output, ms::image::Tonemap(linear, t));
     }
-    std::cerr << fmt::format("brdf: wrote {} ({}x{}, {})\n", a.output, o.width, o.height,
-                             brdf->Describe());
+    std::cerr << fmt::format("brdf: wrote {} ({}x{}, {}{})\n", a.output, o.width, o.height,
+                             brdf->Describe(), ridges ? " and " + ridges->Describe() : "");
 }
 
 // ---------------------------------------------------------------------------
@@ -534,9 +658,10 @@ void RunCompare(const CompareArgs& a) {
 
 int main(int argc, char** argv) {
     CLI::App app{
-        "brdf: analytic BRDFs - the ridged model of C3, anisotropic Beckmann and GGX - as slices "
-        "in bsdfgen's layout, C3's rotation-contrast study, checkerboard pictures, and error "
-        "metrics between slices or BSDF files. Frame: z = n; the sample's ridges run along "
+        "brdf: analytic BRDFs - the ridged model of C3, the sinusoid of C4 App. B, anisotropic "
+        "Beckmann and GGX - as slices in bsdfgen's layout, C3's rotation-contrast study and C4's "
+        "orientation contrast, checkerboard and smiley pictures, and error metrics between slices "
+        "or BSDF files. Frame: z = n; the sample's ridges run along "
         "azimuth phi_s (0: along x, pitch normal tilted towards +y).",
         "brdf"};
     ms::cli::ConfigureApp(app);
@@ -582,27 +707,55 @@ int main(int argc, char** argv) {
     ct.model.options.rho_d = ct.study.surface.rho_d;
     auto* contrast = app.add_subcommand(
         "contrast", "C3's study: mean contrasts after rotation by 90 deg, per parameter (Fig. 8)");
-    AddModelOptions(contrast, ct.model, false);
-    contrast->add_option("--theta-l", ct.study.theta_l_deg, "light-camera angle (deg)")
-        ->capture_default_str();
+    AddModelOptions(contrast, ct.model, true);
     contrast
-        ->add_option("--tilt-plane", ct.tilt_plane,
-                     "the camera-light rig tilts across the light's offset, or along it")
+        ->add_option("--study", ct.study_name,
+                     "c3: C3's ridge-angle study (Fig. 8); orientation: one pattern in two "
+                     "orientations under a circling light (C4 Fig. 14); auto: c3 for --model "
+                     "ridged, orientation otherwise")
         ->capture_default_str();
-    contrast->add_option("--camera-tilts", ct.tilts, "camera tilts theta_c (deg)")
-        ->capture_default_str();
-    contrast->add_option("--rotations", ct.rotations, "sample rotations phi_s (deg), >= 2")
-        ->capture_default_str();
-    contrast->add_option("--ridge-angles", ct.ridges, "ridge angles theta_r (deg)")
-        ->capture_default_str();
-    contrast->add_option("--wavelength", ct.study.wavelength_nm, "nm")->capture_default_str();
+    ct.c3_only = {
+        contrast->add_option("--theta-l", ct.study.theta_l_deg, "c3: light-camera angle (deg)")
+            ->capture_default_str(),
+        contrast
+            ->add_option("--tilt-plane", ct.tilt_plane,
+                         "c3: the camera-light rig tilts across the light's offset, or along it")
+            ->capture_default_str(),
+        contrast->add_option("--camera-tilts", ct.tilts, "c3: camera tilts theta_c (deg)")
+            ->capture_default_str(),
+        contrast->add_option("--rotations", ct.rotations, "c3: sample rotations phi_s (deg), >= 2")
+            ->capture_default_str(),
+        contrast->add_option("--ridge-angles", ct.ridges, "c3: ridge angles theta_r (deg)")
+            ->capture_default_str()};
+    ct.orientation_only = {
+        contrast
+            ->add_option("--light-theta", ct.orientation.light_theta_deg,
+                         "orientation: light polar angle (deg), [0, 90)")
+            ->capture_default_str(),
+        contrast->add_option("--light-azimuths", ct.azimuths, "orientation: light azimuths (deg)")
+            ->capture_default_str(),
+        contrast
+            ->add_option("--camera-theta", ct.orientation.camera_theta_deg,
+                         "orientation: camera polar angle (deg), [0, 90)")
+            ->capture_default_str(),
+        contrast
+            ->add_option("--camera-phi", ct.orientation.camera_phi_deg,
+                         "orientation: camera azimuth (deg)")
+            ->capture_default_str()};
+    double contrast_wavelength = 550.0;
+    contrast->add_option("--wavelength", contrast_wavelength, "nm")->capture_default_str();
     contrast->add_flag("--json", ct.json, "every exposure, contrast and mean as JSON");
 
     RenderArgs rd;
     auto* render = app.add_subcommand(
-        "render", "A quad with a checkerboard of orthogonally oriented ridges (C3 Fig. 2)");
+        "render",
+        "A quad with a checkerboard of orthogonally oriented samples (C3 Fig. 2), or C4 Fig. "
+        "13's four smileys (the sinusoid and the ridges, each in two orientations)");
     AddModelOptions(render, rd.model, true);
-    render->add_option("--pattern", rd.pattern, "checker")->capture_default_str();
+    render
+        ->add_option("--pattern", rd.pattern,
+                     "checker (--model), or smileys (the sinusoid options and --theta-r)")
+        ->capture_default_str();
     render->add_option("--res", rd.res, "pixels: N or WxH")->capture_default_str();
     render->add_option("--squares", rd.render.checker_squares, "checker squares per side")
         ->capture_default_str();
@@ -655,6 +808,7 @@ int main(int argc, char** argv) {
         if (eval->parsed()) {
             RunEval(ev, command_line);
         } else if (contrast->parsed()) {
+            ct.study.wavelength_nm = ct.orientation.wavelength_nm = contrast_wavelength;
             RunContrast(ct);
         } else if (render->parsed()) {
             RunRender(rd);

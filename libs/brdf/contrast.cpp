@@ -145,4 +145,56 @@ ContrastStudyResult RunContrastStudy(const ContrastStudyOptions& options) {
     return r;
 }
 
+void ValidateOrientationContrast(const OrientationContrastOptions& o) {
+    auto angle = [](double v, const char* field) {
+        if (!std::isfinite(v) || v < 0.0 || v >= 90.0) {
+            throw InvalidArgument(fmt::format(
+                "orientation contrast: {} = {} deg is outside the allowed range [0, 90)", field,
+                v));
+        }
+    };
+    angle(o.camera_theta_deg, "camera_theta");
+    angle(o.light_theta_deg, "light_theta");
+    if (!std::isfinite(o.camera_phi_deg)) {
+        throw InvalidArgument(fmt::format("orientation contrast: camera_phi = {} deg is not finite",
+                                          o.camera_phi_deg));
+    }
+    RequireList(o.light_azimuths_deg, "light azimuths", 1);
+    if (!std::isfinite(o.wavelength_nm) || o.wavelength_nm <= 0.0) {
+        throw InvalidArgument(fmt::format(
+            "orientation contrast: wavelength = {} nm is outside the allowed range (0, inf)",
+            o.wavelength_nm));
+    }
+}
+
+// C4 §5, Fig. 14: exposures of the two orientations of one pattern.
+OrientationContrastResult RunOrientationContrast(const Brdf& brdf,
+                                                 const OrientationContrastOptions& options) {
+    ValidateOrientationContrast(options);
+    auto direction = [](double theta_deg, double phi_deg) {
+        const double t = theta_deg * kPi / 180.0, p = phi_deg * kPi / 180.0;
+        return Vec3{std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+    };
+    OrientationContrastResult r;
+    r.options = options;
+    r.model = brdf.Describe();
+    const Vec3 camera = direction(options.camera_theta_deg, options.camera_phi_deg);
+    for (double phi_l : options.light_azimuths_deg) {
+        const Vec3 light = direction(options.light_theta_deg, phi_l);
+        double h[2];
+        for (int k = 0; k < 2; ++k) {
+            const double phi_s = 90.0 * k;
+            h[k] = brdf.Eval(WorldToLocal(light, phi_s), WorldToLocal(camera, phi_s),
+                             options.wavelength_nm) *
+                   light.z;
+        }
+        r.exposure_0.push_back(h[0]);
+        r.exposure_90.push_back(h[1]);
+        const double sum = h[0] + h[1];
+        r.contrast.push_back(sum > 0.0 ? std::abs(h[0] - h[1]) / sum : 0.0);
+        r.mean_contrast += r.contrast.back() / double(options.light_azimuths_deg.size());
+    }
+    return r;
+}
+
 }  // namespace microscatter::brdf

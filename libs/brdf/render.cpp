@@ -54,8 +54,13 @@ void ValidateCheckerRender(const CheckerRenderOptions& o) {
     }
 }
 
-RadianceImage RenderChecker(const Brdf& brdf, const CheckerRenderOptions& o) {
-    ValidateCheckerRender(o);
+namespace {
+
+// The quad seen by the camera: for each ray that meets it at quad
+// coordinates (qx, qy) ∈ [−½, ½]², surface(qx, qy) gives the BRDF there and
+// its sample rotation (relative to the quad).
+template <class Surface>
+RadianceImage RenderQuad(const CheckerRenderOptions& o, Surface&& surface) {
     const Vec3 wc = Spherical(o.camera_theta_deg, o.camera_phi_deg);
     const Vec3 camera{wc.x * o.camera_distance, wc.y * o.camera_distance, wc.z * o.camera_distance};
     const Vec3 forward{-wc.x, -wc.y, -wc.z};
@@ -98,17 +103,13 @@ RadianceImage RenderChecker(const Brdf& brdf, const CheckerRenderOptions& o) {
                     // Quad coordinates: undo the quad's rotation.
                     const double qx = cq * x + sq * y, qy = -sq * x + cq * y;
                     if (std::abs(qx) > 0.5 || std::abs(qy) > 0.5) continue;
-                    const int ia = std::min(o.checker_squares - 1,
-                                            static_cast<int>((qx + 0.5) * o.checker_squares));
-                    const int ib = std::min(o.checker_squares - 1,
-                                            static_cast<int>((qy + 0.5) * o.checker_squares));
-                    const double phi =
-                        o.phi_s_deg + o.quad_rotation_deg + ((ia + ib) % 2 == 1 ? 90.0 : 0.0);
+                    const auto [brdf, phi_quad] = surface(qx, qy);
+                    const double phi = phi_quad + o.quad_rotation_deg;
                     Vec3 wo{camera.x - x, camera.y - y, camera.z};
                     const double len = std::sqrt(wo.x * wo.x + wo.y * wo.y + wo.z * wo.z);
                     wo = {wo.x / len, wo.y / len, wo.z / len};
-                    sum += brdf.Eval(WorldToLocal(light, phi), WorldToLocal(wo, phi),
-                                     o.wavelength_nm) *
+                    sum += brdf->Eval(WorldToLocal(light, phi), WorldToLocal(wo, phi),
+                                      o.wavelength_nm) *
                            light.z;
                 }
             }
@@ -118,6 +119,47 @@ RadianceImage RenderChecker(const Brdf& brdf, const CheckerRenderOptions& o) {
         }
     }
     return image;
+}
+
+}  // namespace
+
+RadianceImage RenderChecker(const Brdf& brdf, const CheckerRenderOptions& o) {
+    ValidateCheckerRender(o);
+    return RenderQuad(o, [&](double qx, double qy) {
+        const int ia =
+            std::min(o.checker_squares - 1, static_cast<int>((qx + 0.5) * o.checker_squares));
+        const int ib =
+            std::min(o.checker_squares - 1, static_cast<int>((qy + 0.5) * o.checker_squares));
+        return std::pair<const Brdf*, double>{&brdf,
+                                              o.phi_s_deg + ((ia + ib) % 2 == 1 ? 90.0 : 0.0)};
+    });
+}
+
+bool InSmileyFace(double tx, double ty) {
+    auto inside = [&](double cx, double cy, double r) {
+        return (tx - cx) * (tx - cx) + (ty - cy) * (ty - cy) < r * r;
+    };
+    if (!inside(0.5, 0.5, 0.42)) return false;
+    if (inside(0.36, 0.62, 0.07) || inside(0.64, 0.62, 0.07)) return false;
+    const double r = std::hypot(tx - 0.5, ty - 0.5);
+    const bool mouth = r > 0.2 && r < 0.27 && ty < 0.42;
+    return !mouth;
+}
+
+// C4 Fig. 13; see render.h.
+RadianceImage RenderSmileys(const Brdf& diagonal, const Brdf& antidiagonal,
+                            const CheckerRenderOptions& o) {
+    ValidateCheckerRender(o);
+    return RenderQuad(o, [&](double qx, double qy) {
+        const int ia = qx < 0.0 ? 0 : 1, ib = qy < 0.0 ? 1 : 0;  // ib = 0: the top row (+y)
+        const double tx = qx + 0.5 - ia * 0.5, ty = qy + 0.5 - (1 - ib) * 0.5;
+        const bool diag = ia == ib;
+        // Top row: orientation φs; bottom row: φs + 90° (the swapped pattern).
+        const double face = o.phi_s_deg + (ib == 1 ? 90.0 : 0.0);
+        // The face's up is −y, the picture's top in the default view (render.h).
+        const double phi = InSmileyFace(2.0 * tx, 1.0 - 2.0 * ty) ? face : face + 90.0;
+        return std::pair<const Brdf*, double>{diag ? &diagonal : &antidiagonal, phi};
+    });
 }
 
 }  // namespace microscatter::brdf

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The brdf tool end to end: eval writes a picture, a CSV and a BSDF file in
 # bsdfgen's layout that compare and bsdfgen-format readers take back; contrast
-# reports C3's findings; render writes the checkerboard; bad input is refused
+# reports C3's findings and C4's orientation contrast; render writes the
+# checkerboard and C4's smileys; bad input is refused
 # with exit code 1 before any work, naming what was wrong, and leaves an
 # existing output untouched.
 # brdf_app_test.sh BRDF WORK_DIR
@@ -57,6 +58,24 @@ assert all(d["findings"].values()), d["findings"]
 assert len(d["configurations"]) == 20
 PY
 
+# The sinusoid (C4 App. B): eval names it, contrast runs the orientation study
+# for it, render draws Fig. 13's smileys.
+"$tool" eval --model sinusoid --alpha-u 0 --alpha-v 0 --rho-d 0 --method sampling --samples 20000 \
+    --res 16 --json --csv "$work/sin.csv" >"$work/sin.json" 2>/dev/null || fail "eval --model sinusoid"
+grep -q '"model": "sinusoid(profile=product, A_um=9, lambda_u_um=150, lambda_v_um=50' "$work/sin.json" ||
+    fail "eval --model sinusoid: $(cat "$work/sin.json")"
+"$tool" contrast --model sinusoid --json >"$work/orient.json" || fail "contrast --model sinusoid"
+python3 - "$work/orient.json" <<'PY2' || fail "contrast --model sinusoid: $(head -c 600 "$work/orient.json")"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["study"] == "orientation" and len(d["azimuths"]) == 8, d
+assert 0.0 < d["mean_contrast"] < 1.0, d
+PY2
+"$tool" contrast --model sinusoid | grep -q "mean contrast" || fail "contrast --model sinusoid text"
+"$tool" render --pattern smileys --res 48 -o "$work/smileys.png" 2>"$work/smileys.err" ||
+    fail "render smileys: $(cat "$work/smileys.err")"
+[ -s "$work/smileys.png" ] || fail "no smileys picture"
+
 # render: a checkerboard picture.
 "$tool" render --pattern checker --model ridged --theta-r 5 --res 64 --squares 4 \
     -o "$work/quad.png" 2>"$work/render.err" || fail "render: $(cat "$work/render.err")"
@@ -88,8 +107,16 @@ expect_invalid "theta_l = 95" contrast --theta-l 95
 expect_invalid "rotations needs at least 2" contrast --rotations 0
 expect_invalid "--camera-tilts: 'x' is not a number" contrast --camera-tilts 0,x
 expect_invalid "--tilt-plane 'diagonal'" contrast --tilt-plane diagonal
-expect_invalid "--pattern 'stripes'" render --pattern stripes -o "$work/q.png"
+expect_invalid "--pattern 'stripes': allowed checker, smileys" render --pattern stripes -o "$work/q.png"
 expect_invalid "camera_theta_deg = 95" render --camera-theta 95 -o "$work/q.png"
+expect_invalid "--amplitude applies to --model sinusoid only" eval --model ggx --amplitude 2 --csv "$work/keep.csv"
+expect_invalid "amplitude_um = 0" eval --model sinusoid --amplitude 0 --csv "$work/keep.csv"
+expect_invalid "needs roughness" eval --model sinusoid --profile 1d --alpha-u 0 --alpha-v 0 --csv "$work/keep.csv"
+expect_invalid "profile '2d' is unknown" eval --model sinusoid --profile 2d --csv "$work/keep.csv"
+expect_invalid "--ridge-angles does not apply to --study orientation" contrast --model sinusoid --ridge-angles 5
+expect_invalid "--study c3 varies the ridge angle" contrast --model sinusoid --study c3
+expect_invalid "--light-theta does not apply to --study c3" contrast --light-theta 20
+expect_invalid "--model does not apply to --pattern smileys" render --pattern smileys --model ggx -o "$work/q.png"
 printf 'x,y\n1,2\n' >"$work/bad.csv"
 expect_invalid "not a brdf slice" compare "$work/bad.csv" "$work/slice.csv"
 "$tool" eval --res 12 --csv "$work/small.csv" >/dev/null 2>&1

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <string>
 
+#include "microscatter/brdf/microfacet.h"
 #include "microscatter/brdf/model.h"
+#include "microscatter/brdf/sinusoid.h"
 #include "microscatter/core/error.h"
 
 namespace microscatter::brdf {
@@ -106,6 +108,73 @@ TEST(ContrastStudy, ValidatesItsOptions) {
     o = {};
     o.surface.alpha_u = 0.0;
     expect(o, "alpha_u");
+}
+
+// C4 §5 (Fig. 14): "the difference in contrast between the two different
+// pattern orientations is not as strong as for the ridged pattern". The
+// smiley's sinusoid (A = 9 µm, λu = 150, λv = 50 µm) against its ridges
+// (θr = 10°), both with α = 0.05, camera straight down, light at 30° circling.
+TEST(OrientationContrast, RidgesContrastMoreThanTheSinusoid) {
+    SinusoidParams sp;
+    sp.alpha_u = sp.alpha_v = 0.05;
+    RidgedParams rp;
+    rp.theta_r_deg = 10.0;
+    rp.alpha_u = rp.alpha_v = 0.05;
+    const OrientationContrastOptions o;
+    const OrientationContrastResult sinusoid = RunOrientationContrast(SinusoidBrdf(sp), o);
+    const OrientationContrastResult ridges = RunOrientationContrast(RidgedBrdf(rp), o);
+    ASSERT_EQ(sinusoid.contrast.size(), 8u);
+    EXPECT_GT(ridges.mean_contrast, sinusoid.mean_contrast + 0.1)
+        << ridges.mean_contrast << " " << sinusoid.mean_contrast;
+    EXPECT_GT(sinusoid.mean_contrast, 0.02);  // anisotropic, though less so
+    EXPECT_NE(sinusoid.model.find("sinusoid"), std::string::npos);
+}
+
+// The exposures are f(ωl, ωc)·cos θl in the two rotated frames, and a
+// rotation-invariant model shows no contrast at all.
+TEST(OrientationContrast, ExposuresAreTheBrdfInBothOrientations) {
+    RidgedParams rp;
+    rp.theta_r_deg = 10.0;
+    const RidgedBrdf ridges(rp);
+    OrientationContrastOptions o;
+    o.light_azimuths_deg = {70.0};
+    o.camera_theta_deg = 5.0;
+    const OrientationContrastResult r = RunOrientationContrast(ridges, o);
+    const double t = 30.0 * kPi / 180.0, p = 70.0 * kPi / 180.0, c = 5.0 * kPi / 180.0;
+    const Vec3 light{std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+    const Vec3 camera{std::sin(c), 0.0, std::cos(c)};
+    const double h0 = ridges.Eval(WorldToLocal(light, 0.0), WorldToLocal(camera, 0.0)) * light.z;
+    const double h90 = ridges.Eval(WorldToLocal(light, 90.0), WorldToLocal(camera, 90.0)) * light.z;
+    EXPECT_NEAR(r.exposure_0[0], h0, 1e-12 * h0);
+    EXPECT_NEAR(r.exposure_90[0], h90, 1e-12 * h0);
+    EXPECT_NEAR(r.contrast[0], std::abs(h0 - h90) / (h0 + h90), 1e-12);
+    EXPECT_GT(r.contrast[0], 0.05);
+
+    const MicrofacetBrdf iso(MicrofacetDistribution(MicrofacetModel::kGgx, 0.2, 0.2),
+                             SmithMasking::kHeightCorrelated);
+    EXPECT_LT(RunOrientationContrast(iso, {}).mean_contrast, 1e-12);
+}
+
+TEST(OrientationContrast, ValidatesItsOptions) {
+    const MicrofacetBrdf iso(MicrofacetDistribution(MicrofacetModel::kGgx, 0.2, 0.2),
+                             SmithMasking::kHeightCorrelated);
+    auto expect = [&](const OrientationContrastOptions& o, const std::string& needle) {
+        try {
+            RunOrientationContrast(iso, o);
+            ADD_FAILURE() << needle;
+        } catch (const InvalidArgument& e) {
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+    };
+    OrientationContrastOptions o;
+    o.light_theta_deg = 90.0;
+    expect(o, "light_theta = 90");
+    o = {};
+    o.camera_theta_deg = -1.0;
+    expect(o, "camera_theta = -1");
+    o = {};
+    o.light_azimuths_deg.clear();
+    expect(o, "light azimuths needs at least 1");
 }
 
 }  // namespace

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <string>
 
+#include "microscatter/brdf/microfacet.h"
 #include "microscatter/brdf/model.h"
 #include "microscatter/brdf/ridged.h"
+#include "microscatter/brdf/sinusoid.h"
 #include "microscatter/core/error.h"
 
 namespace microscatter::brdf {
@@ -79,6 +81,69 @@ TEST(RenderChecker, RotatingTheQuadBy90ChangesItsBrightness) {
     const float b = Pixel(before, 16, 16), a = Pixel(after, 16, 16);
     EXPECT_GT(b, 3.0f * a) << b << " " << a;
     EXPECT_GT(a, 0.0f);
+}
+
+TEST(RenderSmileys, FaceIsADiscLessEyesAndMouth) {
+    EXPECT_TRUE(InSmileyFace(0.5, 0.5));
+    EXPECT_TRUE(InSmileyFace(0.2, 0.5));
+    EXPECT_FALSE(InSmileyFace(0.36, 0.62));  // an eye
+    EXPECT_FALSE(InSmileyFace(0.64, 0.62));
+    EXPECT_FALSE(InSmileyFace(0.5, 0.265));  // the mouth
+    EXPECT_TRUE(InSmileyFace(0.5, 0.32));    // above it
+    EXPECT_FALSE(InSmileyFace(0.03, 0.03));  // the background
+}
+
+// A model that looks the same at every rotation makes the smileys vanish:
+// the picture is RenderChecker's, pixel for pixel (the camera, the light and
+// the quad are shared).
+TEST(RenderSmileys, IsTheCheckerPictureForARotationInvariantModel) {
+    const MicrofacetBrdf iso(MicrofacetDistribution(MicrofacetModel::kGgx, 0.3, 0.3),
+                             SmithMasking::kHeightCorrelated);
+    CheckerRenderOptions o;
+    o.width = o.height = 40;
+    o.supersample = 1;
+    o.light_theta_deg = 30.0;
+    const RadianceImage a = RenderSmileys(iso, iso, o), b = RenderChecker(iso, o);
+    ASSERT_EQ(a.radiance.size(), b.radiance.size());
+    for (std::size_t k = 0; k < a.radiance.size(); ++k) {
+        EXPECT_NEAR(a.radiance[k], b.radiance[k], 1e-6f * (1.0f + b.radiance[k])) << k;
+    }
+}
+
+// C4 Fig. 13 with the sinusoid and the ridges: camera straight above (the
+// picture's top is −y and its right −x), light 30° off at azimuth 20°. 97 pixels: the quad
+// spans about ±50 pixels about the centre (48, 48), a quadrant centre is
+// ~12.5 pixels off it. Face and background of one smiley differ (the two
+// orientations), and so do the two sinusoid faces (0° and 90°).
+TEST(RenderSmileys, ShowsEachFaceAgainstItsOrthogonalBackground) {
+    SinusoidParams sp;
+    sp.alpha_u = sp.alpha_v = 0.05;
+    const SinusoidBrdf sinusoid(sp);
+    RidgedParams rp;
+    rp.theta_r_deg = 10.0;
+    rp.alpha_u = rp.alpha_v = 0.05;
+    const RidgedBrdf ridges(rp);
+    CheckerRenderOptions o;
+    o.width = o.height = 97;
+    o.supersample = 1;
+    o.light_theta_deg = 30.0;
+    // Not 45°: the product sinusoid is mirror-symmetric about u and v, so a
+    // light on the diagonal sees both orientations alike.
+    o.light_phi_deg = 20.0;
+    const RadianceImage im = RenderSmileys(sinusoid, ridges, o);
+    // Quadrant (−x, +y): picture right and down of the centre.
+    const float sin_face_top = Pixel(im, 60, 60), sin_background_top = Pixel(im, 50, 50);
+    const float sin_face_bottom = Pixel(im, 36, 36);  // quadrant (+x, −y)
+    const float ridge_face = Pixel(im, 36, 60), ridge_background = Pixel(im, 46, 50);
+    for (float v : {sin_face_top, sin_background_top, sin_face_bottom, ridge_face}) {
+        EXPECT_GT(v, 0.0f);
+    }
+    auto contrast = [](float a, float b) { return std::abs(a - b) / (a + b); };
+    EXPECT_GT(contrast(sin_face_top, sin_background_top), 0.05f)
+        << sin_face_top << " " << sin_background_top;
+    EXPECT_GT(contrast(sin_face_top, sin_face_bottom), 0.05f);
+    EXPECT_GT(contrast(ridge_face, ridge_background), 0.05f)
+        << ridge_face << " " << ridge_background;
 }
 
 TEST(RenderChecker, ValidatesItsOptions) {

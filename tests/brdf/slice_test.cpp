@@ -275,7 +275,8 @@ TEST(MakeModel, BuildsByNameAndRejectsUnknownNames) {
         MakeModel(o);
         ADD_FAILURE();
     } catch (const InvalidArgument& e) {
-        EXPECT_NE(std::string(e.what()).find("allowed ridged, sinusoid, beckmann, ggx"), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("allowed ridged, sinusoid, beckmann, ggx"),
+                  std::string::npos);
     }
     const Vec3 w{0.3, -0.4, std::sqrt(0.75)};
     const Vec3 r = LocalToWorld(WorldToLocal(w, 37.0), 37.0);

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "microscatter/brdf/brdf.h"
 #include "microscatter/brdf/ridged.h"
 
 namespace microscatter::brdf {
@@ -84,5 +85,38 @@ struct ContrastStudyResult {
 };
 
 ContrastStudyResult RunContrastStudy(const ContrastStudyOptions& options);
+
+// C4 §5 (Figs 13–14): a smiley printed with one anisotropic pattern in two
+// orthogonal orientations (face and background) under a light circling the
+// sample. For each light azimuth φl the exposures of the two orientations,
+//   H0 = f(ωl, ωc) cos θl,n at φs = 0 and H90 at φs = 90° (model.h),
+// and their contrast |H0 − H90| / (H0 + H90) (Michelson's: scale-free, so
+// patterns of different brightness compare; 0 where both are dark). C4 gives
+// neither the light's polar angle nor the camera's: the camera looks straight
+// down and the light stands at light_theta_deg, assumptions stated in
+// docs/tools/brdf.md.
+struct OrientationContrastOptions {
+    double camera_theta_deg = 0.0;  // [0, 90)
+    double camera_phi_deg = 0.0;
+    double light_theta_deg = 30.0;  // [0, 90)
+    std::vector<double> light_azimuths_deg = {0, 45, 90, 135, 180, 225, 270, 315};
+    double wavelength_nm = 550.0;
+};
+
+// InvalidArgument naming the field for anything outside the ranges above or
+// an empty azimuth list.
+void ValidateOrientationContrast(const OrientationContrastOptions& options);
+
+struct OrientationContrastResult {
+    OrientationContrastOptions options;
+    std::string model;                // Brdf::Describe()
+    std::vector<double> exposure_0;   // H at φs = 0 per azimuth, 1/sr
+    std::vector<double> exposure_90;  // H at φs = 90°
+    std::vector<double> contrast;     // Michelson contrast per azimuth
+    double mean_contrast = 0.0;
+};
+
+OrientationContrastResult RunOrientationContrast(const Brdf& brdf,
+                                                 const OrientationContrastOptions& options);
 
 }  // namespace microscatter::brdf

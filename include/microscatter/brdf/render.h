@@ -46,4 +46,24 @@ struct RadianceImage {
 
 RadianceImage RenderChecker(const Brdf& brdf, const CheckerRenderOptions& options);
 
+// C4 Fig. 13: four smileys, one per quadrant of the quad, each printed with
+// one anisotropic pattern in two orthogonal orientations: the face (a disc
+// less two eyes and a mouth, InSmileyFace) at the quadrant's orientation, the
+// rest of the quadrant at that + 90°. The quadrants (−x, +y) and (+x, −y)
+// (one diagonal) use `diagonal` (C4: the sinusoid, λu = 150, λv = 50 µm),
+// the other two `antidiagonal` (the ridges, θr = 10°); the +y quadrants'
+// faces have the sample rotation phi_s_deg, the −y quadrants' faces
+// phi_s_deg + 90° (C4's swapped λu, λv and orthogonal ridges). C4 shows only
+// photos: the layout of the faces is an assumption. checker_squares is not
+// used; camera, light, size and supersampling as RenderChecker.
+RadianceImage RenderSmileys(const Brdf& diagonal, const Brdf& antidiagonal,
+                            const CheckerRenderOptions& options);
+
+// The smiley's face in a tile's coordinates (tx, ty) ∈ [0, 1]² (ty upwards
+// in the picture; RenderSmileys puts the face's up at −y, the picture's top
+// in the default view, camera_phi_deg = 90): inside the disc of radius 0.42 about the centre, outside the eyes
+// (radius 0.07 at (0.36, 0.62) and (0.64, 0.62)) and the mouth (the arc
+// 0.2 < r < 0.27 below ty = 0.42).
+bool InSmileyFace(double tx, double ty);
+
 }  // namespace microscatter::brdf
