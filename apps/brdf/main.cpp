@@ -326,20 +326,23 @@ void RunOrientation(ContrastArgs& a) {
                             {"light_theta_deg", o.light_theta_deg},
                             {"wavelength_nm", o.wavelength_nm},
                             {"azimuths", rows},
-                            {"mean_contrast", r.mean_contrast}});
+                            {"max_exposure_per_sr", r.max_exposure},
+                            {"mean_contrast", r.mean_contrast},
+                            {"peak_contrast", r.peak_contrast}});
         return;
     }
     std::cout << fmt::format(
         "orientation contrast (C4 Fig. 14): {}\ncamera at theta {} deg, phi {} deg; light at theta "
-        "{} deg\ncontrast = |H0 - H90| / (H0 + H90), H = f cos theta_l at sample rotation 0 and "
-        "90 deg\n\n  light phi   H(0)        H(90)       contrast\n",
+        "{} deg\ncontrast = |H0 - H90| / max H, H = f cos theta_l at sample rotation 0 and 90 "
+        "deg\n\n  light phi   H(0)        H(90)       contrast\n",
         r.model, o.camera_theta_deg, o.camera_phi_deg, o.light_theta_deg);
     for (std::size_t i = 0; i < o.light_azimuths_deg.size(); ++i) {
         std::cout << fmt::format("  {:>7} deg {:<11.5g} {:<11.5g} {:.4f}\n",
                                  o.light_azimuths_deg[i], r.exposure_0[i], r.exposure_90[i],
                                  r.contrast[i]);
     }
-    std::cout << fmt::format("\nmean contrast: {:.4f}\n", r.mean_contrast);
+    std::cout << fmt::format("\nmax H: {:.5g} 1/sr\nmean contrast: {:.4f}\npeak contrast: {:.4f}\n",
+                             r.max_exposure, r.mean_contrast, r.peak_contrast);
 }
 
 // Options of the other study are refused, not ignored.

@@ -190,9 +190,13 @@ OrientationContrastResult RunOrientationContrast(const Brdf& brdf,
         }
         r.exposure_0.push_back(h[0]);
         r.exposure_90.push_back(h[1]);
-        const double sum = h[0] + h[1];
-        r.contrast.push_back(sum > 0.0 ? std::abs(h[0] - h[1]) / sum : 0.0);
-        r.mean_contrast += r.contrast.back() / double(options.light_azimuths_deg.size());
+        r.max_exposure = std::max({r.max_exposure, h[0], h[1]});
+    }
+    const double scale = r.max_exposure > 0.0 ? 1.0 / r.max_exposure : 0.0;
+    for (std::size_t i = 0; i < r.exposure_0.size(); ++i) {
+        r.contrast.push_back(std::abs(r.exposure_0[i] - r.exposure_90[i]) * scale);
+        r.mean_contrast += r.contrast.back() / double(r.exposure_0.size());
+        r.peak_contrast = std::max(r.peak_contrast, r.contrast.back());
     }
     return r;
 }

@@ -6,7 +6,8 @@ microscatter_add_benchmark(NAME microgeom_heightmap SOURCES microgeom_heightmap_
 microscatter_add_benchmark(NAME microgeom_noise SOURCES microgeom_noise_benchmark.cpp DEPS microscatter::microgeom TBB::tbb)
 microscatter_add_benchmark(NAME microgeom_io SOURCES microgeom_io_benchmark.cpp DEPS microscatter::microgeom)
 microscatter_add_benchmark(NAME bsdf SOURCES bsdf_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom embree TBB::tbb)
-microscatter_add_benchmark(NAME brdf SOURCES brdf_benchmark.cpp DEPS microscatter::brdf)
+microscatter_add_benchmark(NAME brdf SOURCES brdf_benchmark.cpp
+    DEPS microscatter::brdf microscatter::bsdf microscatter::microgeom)
 microscatter_add_benchmark(NAME mie SOURCES mie_benchmark.cpp DEPS microscatter::mie)
 microscatter_add_benchmark(NAME wave SOURCES wave_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom)
 microscatter_add_benchmark(NAME wave_full SOURCES wave_full_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom)

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -124,13 +125,18 @@ TEST(OrientationContrast, RidgesContrastMoreThanTheSinusoid) {
     const OrientationContrastResult sinusoid = RunOrientationContrast(SinusoidBrdf(sp), o);
     const OrientationContrastResult ridges = RunOrientationContrast(RidgedBrdf(rp), o);
     ASSERT_EQ(sinusoid.contrast.size(), 8u);
-    EXPECT_GT(ridges.mean_contrast, sinusoid.mean_contrast + 0.1)
-        << ridges.mean_contrast << " " << sinusoid.mean_contrast;
-    EXPECT_GT(sinusoid.mean_contrast, 0.02);  // anisotropic, though less so
+    // The ridges' peak contrast is their whole range (one orientation lit, the
+    // other dark); the sinusoid's about half of it. Their means are alike: the
+    // ridges light up at fewer azimuths (docs/tools/brdf.md).
+    EXPECT_GT(ridges.peak_contrast, 0.95);
+    EXPECT_GT(ridges.peak_contrast, sinusoid.peak_contrast + 0.3)
+        << ridges.peak_contrast << " " << sinusoid.peak_contrast;
+    EXPECT_GT(sinusoid.peak_contrast, 0.2);  // anisotropic, though less so
     EXPECT_NE(sinusoid.model.find("sinusoid"), std::string::npos);
 }
 
-// The exposures are f(ωl, ωc)·cos θl in the two rotated frames, and a
+// The exposures are f(ωl, ωc)·cos θl in the two rotated frames, the contrast
+// their difference over the largest, and a
 // rotation-invariant model shows no contrast at all.
 TEST(OrientationContrast, ExposuresAreTheBrdfInBothOrientations) {
     RidgedParams rp;
@@ -147,7 +153,8 @@ TEST(OrientationContrast, ExposuresAreTheBrdfInBothOrientations) {
     const double h90 = ridges.Eval(WorldToLocal(light, 90.0), WorldToLocal(camera, 90.0)) * light.z;
     EXPECT_NEAR(r.exposure_0[0], h0, 1e-12 * h0);
     EXPECT_NEAR(r.exposure_90[0], h90, 1e-12 * h0);
-    EXPECT_NEAR(r.contrast[0], std::abs(h0 - h90) / (h0 + h90), 1e-12);
+    EXPECT_NEAR(r.contrast[0], std::abs(h0 - h90) / std::max(h0, h90), 1e-12);
+    EXPECT_EQ(r.max_exposure, std::max(h0, h90));
     EXPECT_GT(r.contrast[0], 0.05);
 
     const MicrofacetBrdf iso(MicrofacetDistribution(MicrofacetModel::kGgx, 0.2, 0.2),

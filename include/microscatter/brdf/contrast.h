@@ -90,8 +90,10 @@ ContrastStudyResult RunContrastStudy(const ContrastStudyOptions& options);
 // orthogonal orientations (face and background) under a light circling the
 // sample. For each light azimuth φl the exposures of the two orientations,
 //   H0 = f(ωl, ωc) cos θl,n at φs = 0 and H90 at φs = 90° (model.h),
-// and their contrast |H0 − H90| / (H0 + H90) (Michelson's: scale-free, so
-// patterns of different brightness compare; 0 where both are dark). C4 gives
+// and their contrast |H0 − H90| / max H, max H the pattern's brightest
+// exposure of the study (as C3's study normalises; scale-free, so patterns of
+// different brightness compare, and both orientations dark is no contrast,
+// which Michelson's |H0 − H90| / (H0 + H90) would make 1). C4 gives
 // neither the light's polar angle nor the camera's: the camera looks straight
 // down and the light stands at light_theta_deg, assumptions stated in
 // docs/tools/brdf.md.
@@ -112,8 +114,10 @@ struct OrientationContrastResult {
     std::string model;                // Brdf::Describe()
     std::vector<double> exposure_0;   // H at φs = 0 per azimuth, 1/sr
     std::vector<double> exposure_90;  // H at φs = 90°
-    std::vector<double> contrast;     // Michelson contrast per azimuth
-    double mean_contrast = 0.0;
+    std::vector<double> contrast;     // |H0 − H90| / max_exposure per azimuth
+    double max_exposure = 0.0;        // the largest H, 1/sr
+    double mean_contrast = 0.0;       // over the azimuths
+    double peak_contrast = 0.0;       // the largest over the azimuths
 };
 
 OrientationContrastResult RunOrientationContrast(const Brdf& brdf,

@@ -61,9 +61,9 @@ RadianceImage RenderSmileys(const Brdf& diagonal, const Brdf& antidiagonal,
 
 // The smiley's face in a tile's coordinates (tx, ty) ∈ [0, 1]² (ty upwards
 // in the picture; RenderSmileys puts the face's up at −y, the picture's top
-// in the default view, camera_phi_deg = 90): inside the disc of radius 0.42 about the centre, outside the eyes
-// (radius 0.07 at (0.36, 0.62) and (0.64, 0.62)) and the mouth (the arc
-// 0.2 < r < 0.27 below ty = 0.42).
+// in the default view, camera_phi_deg = 90): inside the disc of radius 0.42 about the centre,
+// outside the eyes (radius 0.07 at (0.36, 0.62) and (0.64, 0.62)) and the mouth (the arc 0.2 < r <
+// 0.27 below ty = 0.42).
 bool InSmileyFace(double tx, double ty);
 
 }  // namespace microscatter::brdf
