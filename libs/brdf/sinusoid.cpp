@@ -244,10 +244,10 @@ class SinusoidSlopeTable {
         for (double& v : values_) v *= norm;
     }
 
-    // Catmull–Rom (cubic convolution) lookup: its O(h⁴) error is 0.1 % where
-    // bilinear's O(h²) is 1 % at the blurred edges of the smooth density. It
-    // can undershoot by round-off next to the table's empty margins: clamped
-    // at 0.
+    // Catmull–Rom (cubic convolution) lookup: within 0.2 % of the direct
+    // convolution where bilinear interpolation at the same spacing was off by
+    // 0.8 % (at the blurred edges of the smooth density). It can undershoot
+    // next to the table's empty margins: clamped at 0.
     double Density(double sx, double sy) const {
         const double fx = (sx - x0_) / hx_;
         if (!(fx >= 0.0) || fx > nx_ - 1) return 0.0;
