@@ -110,11 +110,30 @@ TEST(RenderSmileys, IsTheCheckerPictureForARotationInvariantModel) {
     }
 }
 
-// C4 Fig. 13 with the sinusoid and the ridges: camera straight above (the
-// picture's top is −y and its right −x), light 30° off at azimuth 20°. 97 pixels: the quad
-// spans about ±50 pixels about the centre (48, 48), a quadrant centre is
-// ~12.5 pixels off it. Face and background of one smiley differ (the two
-// orientations), and so do the two sinusoid faces (0° and 90°).
+// What pixel (px, py) of a supersample-1 picture shows for the camera
+// straight above at camera_phi 90 (forward −z, up −y, right −x, as
+// RenderChecker sets it up): the quad point it sees and f·cos θl there for a
+// sample rotation phi.
+double ExpectedPixel(const Brdf& brdf, const CheckerRenderOptions& o, int px, int py, double phi,
+                     double* qx = nullptr, double* qy = nullptr) {
+    const double half = 0.5 * std::sqrt(2.0);
+    const double tan_half = 1.05 * half / (o.camera_distance - half);
+    const double sx = (2.0 * (px + 0.5) / o.width - 1.0) * tan_half;
+    const double sy = (1.0 - 2.0 * (py + 0.5) / o.height) * tan_half;
+    const double d = o.camera_distance;
+    if (qx) *qx = -d * sx;
+    if (qy) *qy = -d * sy;
+    const double len = d * std::sqrt(sx * sx + sy * sy + 1.0);
+    const Vec3 wo{d * sx / len, d * sy / len, d / len};
+    const double t = o.light_theta_deg * kPi / 180.0, p = o.light_phi_deg * kPi / 180.0;
+    const Vec3 light{std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+    return brdf.Eval(WorldToLocal(light, phi), WorldToLocal(wo, phi)) * light.z;
+}
+
+// C4 Fig. 13 with the sinusoid and the ridges, camera straight above, light
+// 30° off at azimuth 20°: at pixels in each quadrant's face and background
+// the picture holds f·cos θl of the quadrant's model at the orientation the
+// layout gives (render.h), which differs from the orthogonal one's.
 TEST(RenderSmileys, ShowsEachFaceAgainstItsOrthogonalBackground) {
     SinusoidParams sp;
     sp.alpha_u = sp.alpha_v = 0.05;
@@ -131,19 +150,35 @@ TEST(RenderSmileys, ShowsEachFaceAgainstItsOrthogonalBackground) {
     // light on the diagonal sees both orientations alike.
     o.light_phi_deg = 20.0;
     const RadianceImage im = RenderSmileys(sinusoid, ridges, o);
-    // Quadrant (−x, +y): picture right and down of the centre.
-    const float sin_face_top = Pixel(im, 60, 60), sin_background_top = Pixel(im, 50, 50);
-    const float sin_face_bottom = Pixel(im, 36, 36);  // quadrant (+x, −y)
-    const float ridge_face = Pixel(im, 36, 60), ridge_background = Pixel(im, 46, 50);
-    for (float v : {sin_face_top, sin_background_top, sin_face_bottom, ridge_face}) {
-        EXPECT_GT(v, 0.0f);
+    int faces = 0, backgrounds = 0;
+    for (int py = 30; py < 70; py += 3) {
+        for (int px = 30; px < 70; px += 3) {
+            double qx = 0.0, qy = 0.0;
+            ExpectedPixel(sinusoid, o, px, py, 0.0, &qx, &qy);
+            if (std::abs(qx) > 0.49 || std::abs(qy) > 0.49 || std::abs(qx) < 0.01 ||
+                std::abs(qy) < 0.01) {
+                continue;  // near an edge between quadrants
+            }
+            const bool diagonal = (qx < 0.0) == (qy > 0.0);
+            const Brdf& brdf = diagonal ? static_cast<const Brdf&>(sinusoid) : ridges;
+            // The face's tile coordinates, up at −y.
+            const double tx = 2.0 * (qx < 0.0 ? qx + 0.5 : qx);
+            const double ty = 1.0 - 2.0 * (qy < 0.0 ? qy + 0.5 : qy);
+            const double face_phi = qy < 0.0 ? 90.0 : 0.0;
+            const bool face = InSmileyFace(tx, ty);
+            (face ? faces : backgrounds) += 1;
+            const double phi = face ? face_phi : face_phi + 90.0;
+            const double expected = ExpectedPixel(brdf, o, px, py, phi);
+            const double other = ExpectedPixel(brdf, o, px, py, phi + 90.0);
+            EXPECT_NEAR(Pixel(im, px, py), expected, 1e-4 * expected + 1e-9)
+                << px << " " << py << " face " << face << " other " << other;
+            if (diagonal) {
+                EXPECT_GT(std::abs(expected - other), 0.05 * expected);
+            }
+        }
     }
-    auto contrast = [](float a, float b) { return std::abs(a - b) / (a + b); };
-    EXPECT_GT(contrast(sin_face_top, sin_background_top), 0.05f)
-        << sin_face_top << " " << sin_background_top;
-    EXPECT_GT(contrast(sin_face_top, sin_face_bottom), 0.05f);
-    EXPECT_GT(contrast(ridge_face, ridge_background), 0.05f)
-        << ridge_face << " " << ridge_background;
+    EXPECT_GT(faces, 30);
+    EXPECT_GT(backgrounds, 30);
 }
 
 TEST(RenderChecker, ValidatesItsOptions) {
