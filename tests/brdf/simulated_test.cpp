@@ -125,7 +125,10 @@ TEST(RidgedAgainstMesh, MissesTheWallsLobe) {
 // dielectric n = 1.5, first interaction only (GS: a path that meets the
 // surface again is not counted, which is the masking G models). The model's
 // bins are estimated by its own sampler (exact normals of the profile), with
-// 4× the mesh's paths; the tolerances use both slices' standard errors.
+// 4× the mesh's paths; the tolerances use both slices' standard errors. The
+// sampler's weights Eval/Pdf cancel D, so these tests check the sampled
+// normals, G, Fresnel and the Jacobian; sinusoid_test.cpp checks D against the
+// height field's gradients and Eval against the sampler.
 
 constexpr std::uint64_t kMeshPaths = 1u << 20, kModelSamples = 1u << 22;
 
