@@ -17,7 +17,8 @@ namespace bsdfgen {
 void AddExportOptions(CLI::App* cmd, ExportArgs& a) {
     cmd->add_option("file", a.input, "BSDF file (from bsdfgen run)")->required();
     cmd->add_option("--format", a.format,
-                    "radiance-klems (WINDOW XML Klems matrices, Radiance's BSDF material), rgl "
+                    "radiance-klems (WINDOW XML Klems matrices, Radiance's BSDF material), "
+                    "radiance-ttree (WINDOW XML isotropic tensor tree), rgl "
                     "(the RGL tensor file of Mitsuba 3's and pbrt-v4's measured BSDF: spectral "
                     "front reflection) or merl (MERL binary: isotropic RGB front reflection)")
         ->required();
@@ -32,6 +33,14 @@ void AddExportOptions(CLI::App* cmd, ExportArgs& a) {
            "radiance-klems: front (light from above, +z), back (from below) or both (every "
            "side the table has)")
         ->capture_default_str();
+    cmd->add_option("--tree-resolution", a.tree_resolution,
+                    "radiance-ttree: log2 of the leaf grid per dimension before reduction "
+                    "(genBSDF's -t3 N)")
+        ->capture_default_str();
+    cmd->add_option("--tree-error", a.tree_error,
+                    "radiance-ttree: merge 8 sibling leaves into their mean where each is within "
+                    "this relative error of it")
+        ->capture_default_str();
     cmd->add_option("--warp-resolution", a.warp_resolution,
                     "rgl: n x n nodes of each of the file's 2D grids (the error between nodes "
                     "falls as 1/n^2)")
@@ -42,7 +51,8 @@ void AddExportOptions(CLI::App* cmd, ExportArgs& a) {
                     "(luminance, fraction of the incident light)")
         ->capture_default_str();
     cmd->add_option("-o,--output", a.output,
-                    "file to write (.xml for radiance-klems, .bsdf for rgl, .binary for merl)")
+                    "file to write (.xml for radiance-klems and radiance-ttree, .bsdf for rgl, "
+                    ".binary for merl)")
         ->required();
 }
 
@@ -69,6 +79,11 @@ void RunExport(const ExportArgs& a) {
     }
     options.merl_tolerance = a.merl_tolerance;
     options.rgl.warp_resolution = a.warp_resolution;
+    options.ttree.log2_resolution = a.tree_resolution;
+    options.ttree.tree_error = a.tree_error;
+    options.ttree.illuminant = options.klems.illuminant;
+    options.ttree.sides = options.klems.sides;
+    options.ttree.Validate();
     options.rgl.Validate();
     // Refuse what the format cannot hold before reading the slices.
     bs::CheckExport(bs::ReadBsdfSummary(a.input), format, options);

@@ -14,6 +14,8 @@ struct ExportArgs {
     std::string input, output, format, basis = "full", illuminant = "E", side = "both";
     double merl_tolerance = 0.02;
     int warp_resolution = 32;
+    int tree_resolution = 6;
+    double tree_error = 0.01;
 };
 // Adds the `export` subcommand's options.
 void AddExportOptions(CLI::App* cmd, ExportArgs& args);

@@ -390,9 +390,11 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
     cmd->add_option("--threads", a.threads, "Embree threads (0: all)")->capture_default_str();
     cmd->add_option("-o,--output", a.output, "BSDF file to write (.bsdf, an OpenEXR file)");
     cmd->add_option("--pictures", a.pictures, "folder for PNG pictures of every slice");
-    cmd->add_option("--export", a.exports,
-                    "also write FORMAT:PATH beside the result (repeatable; formats as in "
-                    "'bsdfgen export': radiance-klems, rgl, merl), checked before the work");
+    cmd->add_option(
+        "--export", a.exports,
+        "also write FORMAT:PATH beside the result (repeatable; formats as in "
+        "'bsdfgen export': radiance-klems, radiance-ttree, rgl, merl), checked before the "
+        "work");
     cmd->add_flag("--json", a.json, "print the result's summary as JSON");
     cmd->add_flag("--quiet", a.quiet, "no progress bar");
 }

@@ -16,6 +16,8 @@ set(bsdf_sources
     analyze.cpp
     klems.cpp
     merl.cpp
+    displaced.cpp
+    ttree.cpp
     rgl.cpp
     export.cpp)
 set(bsdf_private_deps embree microscatter::spectral TBB::tbb PkgConfig::OIIO fmt::fmt nlohmann_json::nlohmann_json pugixml::pugixml)

@@ -22,6 +22,7 @@ struct FormatName {
 };
 constexpr FormatName kFormats[] = {
     {ExportFormat::kRadianceKlems, "radiance-klems"},
+    {ExportFormat::kRadianceTtree, "radiance-ttree"},
     {ExportFormat::kRgl, "rgl"},
     {ExportFormat::kMerl, "merl"},
 };
@@ -54,6 +55,9 @@ void CheckExport(const BsdfTable& summary, ExportFormat format, const ExportOpti
     switch (format) {
         case ExportFormat::kRadianceKlems:
             CheckKlemsExportable(summary, options.klems);
+            return;
+        case ExportFormat::kRadianceTtree:
+            CheckTensorTreeExportable(summary, options.ttree);
             return;
         case ExportFormat::kRgl:
             CheckRglExportable(summary, options.rgl);
@@ -95,6 +99,15 @@ std::string ExportTable(const BsdfTable& table, ExportFormat format, const Expor
             WriteKlemsFile(path, doc);
             return fmt::format("{}: Radiance / WINDOW XML, {}, {} matrices", path, doc.basis_name,
                                doc.matrices.size());
+        }
+        case ExportFormat::kRadianceTtree: {
+            const TensorTreeDocument doc =
+                MakeTensorTreeDocument(TabulatedBsdf(table), options.ttree);
+            WriteTensorTreeFile(path, doc);
+            std::size_t leaves = 0;
+            for (const TensorTreeBlock& b : doc.blocks) leaves += b.root.LeafCount();
+            return fmt::format("{}: Radiance / WINDOW XML, TensorTree3, {} trees, {} leaves", path,
+                               doc.blocks.size(), leaves);
         }
         case ExportFormat::kRgl: {
             WriteRglFile(path, TabulatedBsdf(table), options.rgl);
@@ -155,13 +168,23 @@ std::string DetectBsdfFileFormat(const std::string& path) {
     }
     std::size_t p = 0;
     while (p < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[p]))) ++p;
-    if (bytes.substr(p, 1) == "<") return "radiance-klems";
+    if (bytes.substr(p, 1) == "<") {
+        // Klems matrices or tensor trees: the IncidentDataStructure says.
+        std::ifstream again(path, std::ios::binary);
+        std::string headpart(8192, '\0');
+        again.read(headpart.data(), std::streamsize(headpart.size()));
+        headpart.resize(std::size_t(again.gcount()));
+        return headpart.find("<IncidentDataStructure>TensorTree") != std::string::npos
+                   ? "radiance-ttree"
+                   : "radiance-klems";
+    }
     return "";
 }
 
 std::string DescribeExportedFile(const std::string& path) {
     const std::string kind = DetectBsdfFileFormat(path);
     if (kind == "radiance-klems") return DescribeKlems(ReadKlemsFile(path));
+    if (kind == "radiance-ttree") return DescribeTensorTree(ReadTensorTreeFile(path));
     if (kind == "merl") return MerlBrdf::Read(path).Describe();
     if (kind == "rgl") return RglFile::Read(path).Summary();
     throw DataError(fmt::format(

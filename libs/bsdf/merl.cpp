@@ -1,6 +1,8 @@
 // The MERL BRDF binary (merl.h, docs/formats/merl.md).
 #include "microscatter/bsdf/merl.h"
 
+#include "displaced.h"
+
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
@@ -98,44 +100,8 @@ MerlBrdf MerlBrdf::FromTable(const TabulatedBsdf& bsdf) {
                       .row_major();
     }
     // The colour of the table's f for one pair (both above the horizon).
-    // The table's f at a pair, interpolated between its incident slices by
-    // displacement: each bracketing slice θk is read at wo shifted by the
-    // change of the mirror direction from wi to that slice's wi, so that a
-    // sharp specular peak moves with wi instead of fading out at one slice's
-    // position and in at the next. TabulatedBsdf's linear blend leaves two
-    // ghost peaks up to half a slice step apart, which the format's fine θh
-    // bins near the peak read as energy where there is none (measured on
-    // HEMISPHERES gold, 5° slices: the hemispherical luminance off by 0.68
-    // of the incident flux with the blend, 0.27 displaced; on a rough noise
-    // surface 0.046 and 0.044).
-    std::vector<double> thetas;
-    for (const IncidentDirection& d : table.incident) {
-        if (!d.from_below) thetas.push_back(d.theta_deg);
-    }
-    std::sort(thetas.begin(), thetas.end());
-    thetas.erase(std::unique(thetas.begin(), thetas.end()), thetas.end());
-    auto displaced = [&](const Direction& wi, const Direction& wo, double lambda) {
-        const double theta = std::acos(std::clamp(wi.z, -1.0, 1.0)) * 180.0 / kPi;
-        const double phi = std::atan2(wi.y, wi.x);
-        std::size_t hi =
-            std::size_t(std::lower_bound(thetas.begin(), thetas.end(), theta) - thetas.begin());
-        std::size_t lo = hi == 0 ? 0 : hi - 1;
-        if (hi >= thetas.size()) hi = lo = thetas.size() - 1;
-        const double span = thetas[hi] - thetas[lo];
-        const double t = span > 0.0 ? std::clamp((theta - thetas[lo]) / span, 0.0, 1.0) : 0.0;
-        double value = 0.0;
-        for (const auto& [k, weight] : {std::pair{lo, 1.0 - t}, std::pair{hi, t}}) {
-            if (weight == 0.0) continue;
-            const double tk = thetas[k] * kPi / 180.0;
-            const Direction wk{std::sin(tk) * std::cos(phi), std::sin(tk) * std::sin(phi),
-                               std::cos(tk)};
-            const double x = wo.x + (wi.x - wk.x), y = wo.y + (wi.y - wk.y);
-            const double z2 = 1.0 - x * x - y * y;
-            if (z2 <= 0.0) continue;
-            value += weight * bsdf.Eval(wk, {x, y, std::sqrt(z2)}, lambda);
-        }
-        return value;
-    };
+    // Between the slices by displacement (displaced.h).
+    const DisplacedEval displaced(bsdf, false);
     // The colour of a pair (both above the horizon).
     auto colour = [&](const Direction& wi, const Direction& wo, std::vector<double>& f) {
         if (grey) {

@@ -3,6 +3,7 @@ microscatter_add_test(NAME bsdf_directions SOURCES directions_test.cpp DEPS micr
 microscatter_add_test(NAME bsdf_material SOURCES material_test.cpp DEPS microscatter::bsdf LABELS unit)
 microscatter_add_test(NAME bsdf_table SOURCES table_test.cpp DEPS microscatter::bsdf LABELS unit)
 microscatter_add_test(NAME bsdf_file SOURCES file_test.cpp DEPS microscatter::bsdf LABELS unit)
+microscatter_add_test(NAME bsdf_ttree SOURCES ttree_test.cpp DEPS microscatter::bsdf LABELS unit)
 microscatter_add_test(NAME bsdf_export SOURCES export_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS stats)
 microscatter_add_test(NAME bsdf_tabulated SOURCES tabulated_test.cpp DEPS microscatter::bsdf LABELS stats)
 microscatter_add_test(NAME bsdf_pictures SOURCES pictures_test.cpp DEPS microscatter::bsdf LABELS unit)

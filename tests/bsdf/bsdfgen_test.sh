@@ -78,6 +78,9 @@ cmp -s <(grep -v "^<!--" "$work/klems.xml") <(grep -v "^<!--" "$work/again.xml")
 "$tool" info "$work/iso_rgl.bsdf" >"$work/rgl.txt" || fail "info on the RGL file"
 grep -q "isotropic: yes" "$work/rgl.txt" || fail "info RGL: $(cat "$work/rgl.txt")"
 grep -q "spectra  *float32  *\[1, 5, 8, 32, 32\]" "$work/rgl.txt" || fail "RGL fields: $(cat "$work/rgl.txt")"
+"$tool" export "$work/iso.bsdf" --format radiance-ttree --tree-resolution 5 -o "$work/iso_tt.xml" \
+    2>"$work/tt.err" || fail "ttree: $(cat "$work/tt.err")"
+"$tool" info "$work/iso_tt.xml" | grep -q "TensorTree3" || fail "info on the tensor tree"
 set +e
 "$tool" export "$work/flat.bsdf" --format radiance-klems -o "$work/no.xml" 2>"$work/exp.err"
 rc=$?

@@ -10,18 +10,20 @@
 #include "microscatter/bsdf/klems.h"
 #include "microscatter/bsdf/rgl.h"
 #include "microscatter/bsdf/table.h"
+#include "microscatter/bsdf/ttree.h"
 
 namespace microscatter::bsdf {
 
-enum class ExportFormat { kRadianceKlems, kRgl, kMerl };
-// "radiance-klems", "rgl", "merl"; InvalidArgument listing them otherwise.
+enum class ExportFormat { kRadianceKlems, kRadianceTtree, kRgl, kMerl };
+// "radiance-klems", "radiance-ttree", "rgl", "merl"; InvalidArgument listing them otherwise.
 ExportFormat ParseExportFormat(std::string_view name);
 std::string_view ExportFormatName(ExportFormat format);
-// The allowed names, for help texts: "radiance-klems|rgl|merl".
+// The allowed names, for help texts: "radiance-klems|radiance-ttree|rgl|merl".
 std::string ExportFormatNames();
 
 struct ExportOptions {
     KlemsExportOptions klems;
+    TensorTreeOptions ttree;
     RglOptions rgl;
     // MERL: the largest difference allowed, at any of the table's incident
     // directions, between the file's hemispherical reflectance (through the
@@ -40,7 +42,8 @@ std::string ExportTable(const BsdfTable& table, ExportFormat format, const Expor
                         const std::string& path);
 
 // The kind of file at `path` by its first bytes: "bsdf" (microscatter's
-// OpenEXR table), "radiance-klems" (WINDOW XML), "rgl" (the RGL tensor file
+// OpenEXR table), "radiance-klems" (WINDOW XML Klems matrices),
+// "radiance-ttree" (WINDOW XML tensor trees), "rgl" (the RGL tensor file
 // Mitsuba 3 and pbrt-v4 read), "merl", or "" if none.
 std::string DetectBsdfFileFormat(const std::string& path);
 
