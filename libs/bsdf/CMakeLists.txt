@@ -18,6 +18,7 @@ set(bsdf_sources
     merl.cpp
     displaced.cpp
     ttree.cpp
+    window_xml.cpp
     rgl.cpp
     export.cpp)
 set(bsdf_private_deps embree microscatter::spectral TBB::tbb PkgConfig::OIIO fmt::fmt nlohmann_json::nlohmann_json pugixml::pugixml)

@@ -9,16 +9,21 @@
 #include <deque>
 #include <fstream>
 #include <limits>
-#include <pugixml.hpp>
 #include <sstream>
 
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
 #include "microscatter/core/strings.h"
 #include "microscatter/spectral/spectrum.h"
+#include "window_xml.h"
 
 namespace microscatter::bsdf {
 namespace {
+
+using window_xml::BlockKind;
+using window_xml::HasSide;
+using window_xml::kBlocks;
+using window_xml::SingleAzimuth;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
@@ -39,38 +44,12 @@ const std::array<KlemsAngleBasis, 3>& Bases() {
     return kBases;
 }
 
-// The four blocks: Radiance's name, which side the light comes from in our
-// frame and which hemisphere it leaves into.
-struct BlockKind {
-    const char* direction;
-    bool from_below;
-    bool out_upper;
-};
-constexpr BlockKind kBlocks[] = {
-    {"Reflection Back", false, true},
-    {"Transmission Back", false, false},
-    {"Transmission Front", true, true},
-    {"Reflection Front", true, false},
-};
 constexpr const char* kComponents[] = {"Visible", "CIE-X", "CIE-Z"};
 
 bool SameAngle(double a_deg, double b_deg) {
     double d = std::fmod(std::abs(a_deg - b_deg), 360.0);
     d = std::min(d, 360.0 - d);
     return d < 1e-6;
-}
-
-// Whether every incident direction of one side (θ > 0) shares one azimuth:
-// an isotropic table, as TabulatedBsdf reads it (rotated about z).
-bool SingleAzimuth(const BsdfTable& table, bool from_below, double* phi_deg) {
-    bool found = false;
-    for (const IncidentDirection& d : table.incident) {
-        if (d.from_below != from_below || d.theta_deg == 0.0) continue;
-        if (found && !SameAngle(d.phi_deg, *phi_deg)) return false;
-        *phi_deg = d.phi_deg;
-        found = true;
-    }
-    return found;
 }
 
 // The table slice behind a basis patch's column: its incident index and the
@@ -113,11 +92,6 @@ std::string BandCentres(const KlemsAngleBasis& basis) {
         out += fmt::format("{}{:g}", out.empty() ? "" : ",", mid);
     }
     return out;
-}
-
-bool HasSide(const BsdfTable& table, bool from_below) {
-    return std::any_of(table.incident.begin(), table.incident.end(),
-                       [&](const IncidentDirection& d) { return d.from_below == from_below; });
 }
 
 std::vector<bool> SidesToExport(const BsdfTable& table, const KlemsExportOptions& options) {
@@ -167,36 +141,6 @@ std::vector<std::vector<BinShare>> BinPatchShares(const OutgoingGrid& grid,
             }
         }
     }
-    return out;
-}
-
-std::string XmlEscape(std::string_view text) {
-    std::string out;
-    for (char c : text) {
-        switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            default:
-                out += c;
-        }
-    }
-    return out;
-}
-
-// XML comments may not hold "--".
-std::string CommentText(std::string_view text) {
-    std::string out(text);
-    for (std::size_t p; (p = out.find("--")) != std::string::npos;) out.replace(p, 2, "- -");
     return out;
 }
 
@@ -409,19 +353,7 @@ KlemsDocument MakeKlemsDocument(const BsdfTable& table, const KlemsExportOptions
 
 std::string KlemsXml(const KlemsDocument& doc) {
     const KlemsAngleBasis& basis = FindKlemsBasis(doc.basis_name);
-    std::string out;
-    out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    if (!doc.comment.empty()) out += fmt::format("<!-- {} -->\n", CommentText(doc.comment));
-    out +=
-        "<WindowElement xmlns=\"http://windows.lbl.gov\" "
-        "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-        "xsi:schemaLocation=\"http://windows.lbl.gov/BSDF-v1.4.xsd\">\n"
-        "<WindowElementType>System</WindowElementType>\n<FileType>BSDF</FileType>\n"
-        "<Optical>\n<Layer>\n\t<Material>\n";
-    out += fmt::format("\t\t<Name>{}</Name>\n", XmlEscape(doc.material_name));
-    out += "\t\t<Manufacturer>microscatter</Manufacturer>\n\t\t<DeviceType>Other</DeviceType>\n";
-    out += fmt::format("\t\t<Thickness unit=\"millimeter\">{:.9g}</Thickness>\n", doc.thickness_mm);
-    out += "\t</Material>\n\t<DataDefinition>\n";
+    std::string out = window_xml::Head(doc.material_name, doc.thickness_mm, doc.comment);
     out += "\t\t<IncidentDataStructure>Columns</IncidentDataStructure>\n\t\t<AngleBasis>\n";
     out += fmt::format("\t\t\t<AngleBasisName>{}</AngleBasisName>\n", basis.name);
     for (std::size_t b = 0; b < basis.bands(); ++b) {
@@ -459,8 +391,7 @@ std::string KlemsXml(const KlemsDocument& doc) {
         }
         out += "\t\t\t</ScatteringData>\n\t\t</WavelengthDataBlock>\n\t</WavelengthData>\n";
     }
-    out += "</Layer>\n</Optical>\n</WindowElement>\n";
-    return out;
+    return out + window_xml::kTail;
 }
 
 void WriteKlemsFile(const std::string& path, const KlemsDocument& document) {
@@ -469,22 +400,7 @@ void WriteKlemsFile(const std::string& path, const KlemsDocument& document) {
 
 KlemsDocument ParseKlemsXml(std::string_view text, const std::string& origin) {
     pugi::xml_document xml;
-    const pugi::xml_parse_result parsed = xml.load_buffer(text.data(), text.size());
-    if (!parsed) {
-        Bad(origin, fmt::format("XML error at byte {}: {}", parsed.offset, parsed.description()));
-    }
-    const pugi::xml_node root = xml.document_element();
-    if (std::string_view(root.name()) != "WindowElement") {
-        Bad(origin, fmt::format("the root element is <{}>, not <WindowElement>", root.name()));
-    }
-    if (std::string_view(root.attribute("xmlns").value()) != "http://windows.lbl.gov") {
-        Bad(origin, "<WindowElement> lacks xmlns=\"http://windows.lbl.gov\"");
-    }
-    if (std::string_view(root.child_value("FileType")) != "BSDF") {
-        Bad(origin, fmt::format("FileType is '{}', not BSDF", root.child_value("FileType")));
-    }
-    const pugi::xml_node layer = root.child("Optical").child("Layer");
-    if (!layer) Bad(origin, "no <Optical><Layer>");
+    const pugi::xml_node layer = window_xml::LoadLayer(xml, text, origin, "Radiance Klems BSDF");
     const pugi::xml_node def = layer.child("DataDefinition");
     if (std::string_view(def.child_value("IncidentDataStructure")) != "Columns") {
         Bad(origin, fmt::format("IncidentDataStructure is '{}'; this reader takes Columns",
@@ -513,8 +429,7 @@ KlemsDocument ParseKlemsXml(std::string_view text, const std::string& origin) {
         const std::string where = fmt::format("WavelengthData {} ({})", index, component);
         if (!block) Bad(origin, where + ": no <WavelengthDataBlock>");
         const std::string direction = block.child_value("WavelengthDataDirection");
-        if (std::none_of(std::begin(kBlocks), std::end(kBlocks),
-                         [&](const BlockKind& k) { return direction == k.direction; })) {
+        if (!window_xml::KnownDirection(direction)) {
             Bad(origin, fmt::format("{}: WavelengthDataDirection '{}' is none of Reflection "
                                     "Front/Back, Transmission Front/Back",
                                     where, direction));

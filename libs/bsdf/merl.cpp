@@ -1,8 +1,6 @@
 // The MERL BRDF binary (merl.h, docs/formats/merl.md).
 #include "microscatter/bsdf/merl.h"
 
-#include "displaced.h"
-
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
@@ -11,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "displaced.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
 #include "microscatter/spectral/colour.h"
@@ -36,6 +35,17 @@ Direction Rotate(const Direction& v, const Direction& a, double t) {
     return {v.x * c + cross.x * s + a.x * dot * (1 - c),
             v.y * c + cross.y * s + a.y * dot * (1 - c),
             v.z * c + cross.z * s + a.z * dot * (1 - c)};
+}
+
+// 3 × N, row-major: linear sRGB per wavelength, each standing for its band
+// (as the slice pictures colour it); empty for a grey table.
+std::vector<double> SrgbWeights(const BsdfTable& table, bool grey) {
+    if (grey) return {};
+    const std::vector<double>& w = table.wavelengths_nm;
+    return spectral::SpectralToLinearSrgbMatrix(spectral::SpectralSampling::FromWavelengths(
+                                                    w, std::min(spectral::kVisibleMinNm, w.front()),
+                                                    std::max(spectral::kVisibleMaxNm, w.back())))
+        .row_major();
 }
 
 }  // namespace
@@ -91,14 +101,7 @@ MerlBrdf MerlBrdf::FromTable(const TabulatedBsdf& bsdf) {
     CheckMerlExportable(table);
     const std::vector<double>& wavelengths = table.wavelengths_nm;
     const bool grey = table.metadata.achromatic || wavelengths.size() == 1;
-    std::vector<double> weights;  // 3 × N, row-major: linear sRGB per wavelength
-    if (!grey) {
-        weights = spectral::SpectralToLinearSrgbMatrix(
-                      spectral::SpectralSampling::FromWavelengths(
-                          wavelengths, std::min(spectral::kVisibleMinNm, wavelengths.front()),
-                          std::max(spectral::kVisibleMaxNm, wavelengths.back())))
-                      .row_major();
-    }
+    const std::vector<double> weights = SrgbWeights(table, grey);
     // The colour of the table's f for one pair (both above the horizon).
     // Between the slices by displacement (displaced.h).
     const DisplacedEval displaced(bsdf, false);
@@ -250,14 +253,7 @@ std::vector<MerlBrdf::EnergyCheck> MerlBrdf::CompareEnergy(const TabulatedBsdf& 
     const BsdfTable& table = bsdf.table();
     const std::vector<double>& wavelengths = table.wavelengths_nm;
     const bool grey = table.metadata.achromatic || wavelengths.size() == 1;
-    std::vector<double> weights;
-    if (!grey) {
-        weights = spectral::SpectralToLinearSrgbMatrix(
-                      spectral::SpectralSampling::FromWavelengths(
-                          wavelengths, std::min(spectral::kVisibleMinNm, wavelengths.front()),
-                          std::max(spectral::kVisibleMaxNm, wavelengths.back())))
-                      .row_major();
-    }
+    const std::vector<double> weights = SrgbWeights(table, grey);
     std::vector<EnergyCheck> out;
     for (std::size_t k = 0; k < table.incident.size(); ++k) {
         const IncidentDirection& d = table.incident[k];

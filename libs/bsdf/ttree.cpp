@@ -7,13 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <pugixml.hpp>
 
 #include "displaced.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
 #include "microscatter/core/strings.h"
 #include "microscatter/spectral/spectrum.h"
+#include "window_xml.h"
 
 namespace microscatter::bsdf {
 namespace {
@@ -22,38 +22,22 @@ constexpr double kPi = 3.14159265358979323846;
 // bsdf_t.c's FTINY: the incident coordinate stays just below 0.5.
 constexpr double kTiny = 1e-6;
 
-struct BlockKind {
-    const char* direction;
-    bool from_below;
-    bool out_upper;
-};
-constexpr BlockKind kBlocks[] = {
-    {"Reflection Back", false, true},
-    {"Transmission Back", false, false},
-    {"Transmission Front", true, true},
-    {"Reflection Front", true, false},
-};
+using window_xml::BlockKind;
+using window_xml::HasSide;
+using window_xml::kBlocks;
 
 [[noreturn]] void Bad(const std::string& origin, const std::string& what) {
     throw DataError(
         fmt::format("{}: not a Radiance tensor-tree BSDF (WINDOW XML): {}", origin, what));
 }
 
-bool SingleAzimuth(const BsdfTable& table, bool from_below) {
-    bool found = false;
-    double phi = 0.0;
-    for (const IncidentDirection& d : table.incident) {
-        if (d.from_below != from_below || d.theta_deg == 0.0) continue;
-        if (found && std::abs(d.phi_deg - phi) > 1e-9) return false;
-        phi = d.phi_deg;
-        found = true;
-    }
-    return true;
-}
-
-bool HasSide(const BsdfTable& table, bool from_below) {
-    return std::any_of(table.incident.begin(), table.incident.end(),
-                       [&](const IncidentDirection& d) { return d.from_below == from_below; });
+// Incident directions with θ > 0 at more than one azimuth on a side.
+bool SeveralAzimuths(const BsdfTable& table, bool from_below) {
+    const bool any =
+        std::any_of(table.incident.begin(), table.incident.end(), [&](const IncidentDirection& d) {
+            return d.from_below == from_below && d.theta_deg > 0.0;
+        });
+    return any && !window_xml::SingleAzimuth(table, from_below);
 }
 
 std::vector<bool> Sides(const BsdfTable& table, KlemsExportOptions::Sides sides) {
@@ -272,7 +256,7 @@ void CheckTensorTreeExportable(const BsdfTable& table, const TensorTreeOptions& 
             "side asked for (--side)");
     }
     for (bool below : sides) {
-        if (!SingleAzimuth(table, below)) {
+        if (SeveralAzimuths(table, below)) {
             throw InvalidArgument(fmt::format(
                 "tensor-tree export: the table's incident directions from {} lie at several "
                 "azimuths; an isotropic tree (TensorTree3) takes a table at one azimuth "
@@ -480,31 +464,8 @@ double TensorTreeHemispherical(const TensorTreeBlock& block, double theta_deg, i
 }
 
 std::string TensorTreeXml(const TensorTreeDocument& doc) {
-    std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    if (!doc.comment.empty()) {
-        std::string c = doc.comment;
-        for (std::size_t p; (p = c.find("--")) != std::string::npos;) c.replace(p, 2, "- -");
-        out += "<!-- " + c + " -->\n";
-    }
-    out +=
-        "<WindowElement xmlns=\"http://windows.lbl.gov\" "
-        "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-        "xsi:schemaLocation=\"http://windows.lbl.gov/BSDF-v1.4.xsd\">\n"
-        "<WindowElementType>System</WindowElementType>\n<FileType>BSDF</FileType>\n"
-        "<Optical>\n<Layer>\n\t<Material>\n";
-    std::string name;
-    for (char ch : doc.material_name) {
-        name += ch == '&' ? "&amp;" : ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : std::string(1, ch);
-    }
-    out +=
-        fmt::format("\t\t<Name>{}</Name>\n\t\t<Manufacturer>microscatter</Manufacturer>\n", name);
-    out += fmt::format(
-        "\t\t<DeviceType>Other</DeviceType>\n\t\t<Thickness unit=\"millimeter\">"
-        "{:.9g}</Thickness>\n\t</Material>\n",
-        doc.thickness_mm);
-    out +=
-        "\t<DataDefinition>\n\t\t<IncidentDataStructure>TensorTree3</IncidentDataStructure>\n"
-        "\t</DataDefinition>\n";
+    std::string out = window_xml::Head(doc.material_name, doc.thickness_mm, doc.comment);
+    out += "\t\t<IncidentDataStructure>TensorTree3</IncidentDataStructure>\n\t</DataDefinition>\n";
     for (const TensorTreeBlock& b : doc.blocks) {
         out += "\t<WavelengthData>\n\t\t<LayerNumber>System</LayerNumber>\n";
         out += fmt::format("\t\t<Wavelength unit=\"Integral\">{}</Wavelength>\n", b.component);
@@ -517,8 +478,7 @@ std::string TensorTreeXml(const TensorTreeDocument& doc) {
         WriteNode(b.root, 0, out);
         out += "\t\t\t</ScatteringData>\n\t\t</WavelengthDataBlock>\n\t</WavelengthData>\n";
     }
-    out += "</Layer>\n</Optical>\n</WindowElement>\n";
-    return out;
+    return out + window_xml::kTail;
 }
 
 void WriteTensorTreeFile(const std::string& path, const TensorTreeDocument& document) {
@@ -527,18 +487,8 @@ void WriteTensorTreeFile(const std::string& path, const TensorTreeDocument& docu
 
 TensorTreeDocument ParseTensorTreeXml(std::string_view text, const std::string& origin) {
     pugi::xml_document xml;
-    const pugi::xml_parse_result parsed = xml.load_buffer(text.data(), text.size());
-    if (!parsed) {
-        Bad(origin, fmt::format("XML error at byte {}: {}", parsed.offset, parsed.description()));
-    }
-    const pugi::xml_node root = xml.document_element();
-    if (std::string_view(root.name()) != "WindowElement" ||
-        std::string_view(root.attribute("xmlns").value()) != "http://windows.lbl.gov") {
-        Bad(origin, fmt::format("the root element is <{}>, not <WindowElement "
-                                "xmlns=\"http://windows.lbl.gov\">",
-                                root.name()));
-    }
-    const pugi::xml_node layer = root.child("Optical").child("Layer");
+    const pugi::xml_node layer =
+        window_xml::LoadLayer(xml, text, origin, "Radiance tensor-tree BSDF");
     const std::string structure =
         layer.child("DataDefinition").child_value("IncidentDataStructure");
     if (structure != "TensorTree3") {
@@ -557,8 +507,7 @@ TensorTreeDocument ParseTensorTreeXml(std::string_view text, const std::string& 
             TensorTreeBlock b;
             b.component = component;
             b.direction = block.child_value("WavelengthDataDirection");
-            if (std::none_of(std::begin(kBlocks), std::end(kBlocks),
-                             [&](const BlockKind& k) { return b.direction == k.direction; })) {
+            if (!window_xml::KnownDirection(b.direction)) {
                 Bad(origin, fmt::format("WavelengthDataDirection '{}' is none of Reflection "
                                         "Front/Back, Transmission Front/Back",
                                         b.direction));
