@@ -1,0 +1,12 @@
+# DLP slicing (thesis C4): exact grayscale coverage per voxel, cure-curve
+# inversion, surface patterns, PNG stacks and SL1 archives. Embree (the ray
+# engine) and zlib (PNG and zip) stay private.
+find_package(ZLIB REQUIRED)
+microscatter_add_library(NAME dlp
+    SOURCES
+        printer.cpp
+        coverage.cpp
+        slice.cpp
+        ray_engine.cpp
+    PUBLIC_DEPS microscatter::core microscatter::microgeom
+    PRIVATE_DEPS embree TBB::tbb ZLIB::ZLIB fmt::fmt)
