@@ -8,5 +8,10 @@ microscatter_add_library(NAME dlp
         coverage.cpp
         slice.cpp
         ray_engine.cpp
+        cure.cpp
+        pattern.cpp
+        png.cpp
+        zip.cpp
+        output.cpp
     PUBLIC_DEPS microscatter::core microscatter::microgeom
     PRIVATE_DEPS embree TBB::tbb ZLIB::ZLIB fmt::fmt)

@@ -6,14 +6,62 @@
 
 namespace microscatter::dlp::detail {
 
-void Region::Reset(int width, int height, bool with_direct) {
+void Region::Reset(int width, int height) {
+    // Resolve leaves the buffers zero, so only growth needs clearing.
     w_ = width;
     h_ = height;
-    cells_.assign(static_cast<std::size_t>(w_ + 1) * h_, 0.0);
-    if (with_direct) {
-        direct_.assign(static_cast<std::size_t>(w_) * h_, 0.0);
-    } else {
-        direct_.clear();
+    words_ = static_cast<std::size_t>(w_ + 1 + 63) / 64;
+    const std::size_t cells = static_cast<std::size_t>(w_ + 1) * h_;
+    if (cells_.size() < cells) cells_.assign(cells, 0.0);
+    if (touched_.size() < words_ * h_) touched_.assign(words_ * h_, 0);
+    direct_.clear();
+}
+
+void Region::Resolve(float* out, bool flip_x, bool flip_y) {
+    std::sort(direct_.begin(), direct_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    auto next = direct_.begin();
+    const auto last = direct_.end();
+    for (int j = 0; j < h_; ++j) {
+        double* cells = cells_.data() + static_cast<std::size_t>(j) * (w_ + 1);
+        std::uint64_t* bits = touched_.data() + static_cast<std::size_t>(j) * words_;
+        float* row = out + static_cast<std::size_t>(flip_y ? h_ - 1 - j : j) * w_;
+        const std::size_t row_start = static_cast<std::size_t>(j) * w_;
+        double sum = 0.0;
+        for (std::size_t word = 0; word < words_; ++word) {
+            std::uint64_t b = bits[word];
+            bits[word] = 0;
+            const int i0 = static_cast<int>(word * 64);
+            const int i1 = std::min(i0 + 64, w_);
+            const bool direct_here =
+                next != last &&
+                next->first < row_start + static_cast<std::size_t>(std::max(i1, i0));
+            if (b == 0 && !direct_here) {
+                // No cell changes the running sum here.
+                if (i1 > i0) {
+                    const auto value = static_cast<float>(sum);
+                    if (flip_x) {
+                        std::fill(row + (w_ - i1), row + (w_ - i0), value);
+                    } else {
+                        std::fill(row + i0, row + i1, value);
+                    }
+                }
+                continue;
+            }
+            for (int i = i0; i < i1; ++i) {
+                if ((b >> (i - i0)) & 1u) {
+                    sum += cells[i];
+                    cells[i] = 0.0;
+                }
+                double value = sum;
+                while (next != last && next->first == row_start + static_cast<std::size_t>(i)) {
+                    value += next->second;
+                    ++next;
+                }
+                row[flip_x ? w_ - 1 - i : i] = static_cast<float>(value);
+            }
+        }
+        cells[w_] = 0.0;  // the column right of the region: touched, never read
     }
 }
 
@@ -68,6 +116,8 @@ void Region::AddSegment(double x0, double y0, double x1, double y1, double weigh
             double* cell = cells_.data() + static_cast<std::size_t>(row) * (w_ + 1) + column;
             cell[0] -= weight * piece_dy * (1.0 - frac);
             cell[1] -= weight * piece_dy * frac;
+            Touch(column, row);
+            Touch(column + 1, row);
         }
         if (end) return;
         px = qx;
@@ -134,7 +184,7 @@ void Region::AddDirect(const std::vector<GridPoint>& poly, int column, int row) 
     if (poly.size() < 3) return;
     column = std::clamp(column, 0, w_ - 1);
     row = std::clamp(row, 0, h_ - 1);
-    direct_[static_cast<std::size_t>(row) * w_ + column] += LinearIntegral(poly);
+    direct_.emplace_back(static_cast<std::size_t>(row) * w_ + column, LinearIntegral(poly));
 }
 
 void Region::AddLinearIntegral(const std::vector<GridPoint>& polygon) {

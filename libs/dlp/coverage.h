@@ -11,6 +11,8 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace microscatter::dlp::detail {
@@ -21,7 +23,7 @@ struct GridPoint {
 
 class Region {
   public:
-    void Reset(int width, int height, bool with_direct);
+    void Reset(int width, int height);
     int width() const { return w_; }
     int height() const { return h_; }
 
@@ -37,27 +39,24 @@ class Region {
     // z_bottom already. The polygon must lie within [0, w] × [0, h].
     void AddLinearIntegral(const std::vector<GridPoint>& polygon);
 
-    // Pixel (i, j): running sum of cells along row j up to i, plus direct.
-    // Calls `out(i, j, value)` for every pixel, row by row.
-    template <typename Out>
-    void Resolve(Out&& out) const {
-        for (int j = 0; j < h_; ++j) {
-            const double* row = cells_.data() + static_cast<std::size_t>(j) * (w_ + 1);
-            const double* d =
-                direct_.empty() ? nullptr : direct_.data() + static_cast<std::size_t>(j) * w_;
-            double sum = 0.0;
-            for (int i = 0; i < w_; ++i) {
-                sum += row[i];
-                out(i, j, d != nullptr ? sum + d[i] : sum);
-            }
-        }
-    }
+    // Writes pixel (i, j) — the running sum of the cells along row j up to i,
+    // plus the per-pixel terms, in double, rounded once to float — to
+    // out[row·w + col], col = flip_x ? w − 1 − i : i, row = flip_y ? h − 1 − j
+    // : j. Leaves the region empty for the next Reset (which then need not
+    // clear it). Only cells that were touched are read: the others add 0.
+    void Resolve(float* out, bool flip_x, bool flip_y);
 
   private:
     void AddDirect(const std::vector<GridPoint>& polygon, int column, int row);
+    void Touch(int column, int row) {
+        touched_[static_cast<std::size_t>(row) * words_ + (column >> 6)] |= std::uint64_t{1}
+                                                                            << (column & 63);
+    }
     int w_ = 0, h_ = 0;
-    std::vector<double> cells_;
-    std::vector<double> direct_;
+    std::size_t words_ = 0;                               // bitmask words per row, (w + 1) columns
+    std::vector<double> cells_;                           // (w + 1) per row
+    std::vector<std::uint64_t> touched_;                  // which cells are non-zero
+    std::vector<std::pair<std::size_t, double>> direct_;  // (j·w + i, term)
     std::vector<GridPoint> scratch_[4];
 };
 

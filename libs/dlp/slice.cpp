@@ -249,7 +249,7 @@ LayerRegion Slicer::Impl::RasterLayer(int layer) const {
     thread_local detail::Region region;
     thread_local std::vector<GridPoint> polygon;
     const bool exact = options.aa == Antialiasing::kExact;
-    region.Reset(w, h, exact);
+    region.Reset(w, h);
     // Cross-sections: one at the middle (2D), K at the subslice midpoints, or
     // one at the top (exact, which adds the surface integrals below).
     const int planes = options.aa == Antialiasing::kSubslices ? options.subslices : 1;
@@ -293,12 +293,8 @@ LayerRegion Slicer::Impl::RasterLayer(int layer) const {
     out.height = h;
     out.x0 = printer.mirror_x ? printer.resolution_x - i1 : i0;
     out.y0 = printer.mirror_y ? j0 : printer.resolution_y - j1;
-    out.gray.assign(static_cast<std::size_t>(w) * h, 0.0f);
-    region.Resolve([&](int i, int j, double value) {
-        const int col = printer.mirror_x ? w - 1 - i : i;
-        const int row = printer.mirror_y ? j : h - 1 - j;
-        out.gray[static_cast<std::size_t>(row) * w + col] = static_cast<float>(value);
-    });
+    out.gray.resize(static_cast<std::size_t>(w) * h);
+    region.Resolve(out.gray.data(), printer.mirror_x, !printer.mirror_y);
     return out;
 }
 

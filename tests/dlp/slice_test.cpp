@@ -93,26 +93,32 @@ double ClippedArea(std::vector<std::array<double, 2>> poly, double x0, double y0
 
 TEST(Coverage, UnitSquareLoopCoversItsPixelsExactly) {
     detail::Region region;
-    region.Reset(4, 4, false);
+    region.Reset(4, 4);
     // The square [0.5, 2.5]² counter-clockwise.
     const double s[5][2] = {{0.5, 0.5}, {2.5, 0.5}, {2.5, 2.5}, {0.5, 2.5}, {0.5, 0.5}};
     for (int k = 0; k < 4; ++k) region.AddSegment(s[k][0], s[k][1], s[k + 1][0], s[k + 1][1], 1.0);
-    std::vector<double> got(16);
-    region.Resolve([&](int i, int j, double v) { got[j * 4 + i] = v; });
+    std::vector<float> got(16);
+    region.Resolve(got.data(), false, false);
     const double want[4][4] = {
         {0.25, 0.5, 0.25, 0}, {0.5, 1, 0.5, 0}, {0.25, 0.5, 0.25, 0}, {0, 0, 0, 0}};
     for (int j = 0; j < 4; ++j) {
-        for (int i = 0; i < 4; ++i) EXPECT_NEAR(got[j * 4 + i], want[j][i], 1e-15) << i << "," << j;
+        for (int i = 0; i < 4; ++i) EXPECT_NEAR(got[j * 4 + i], want[j][i], 1e-7) << i << "," << j;
     }
 }
 
 TEST(Coverage, LinearIntegralOfAPlaneOverPixels) {
     detail::Region region;
-    region.Reset(3, 2, true);
+    region.Reset(3, 2);
     // The rectangle [0, 3] × [0, 2] with z = x: ∫ over pixel (i, j) is i + ½.
     std::vector<detail::GridPoint> poly = {{0, 0, 0}, {3, 0, 3}, {3, 2, 3}, {0, 2, 0}};
     region.AddLinearIntegral(poly);
-    region.Resolve([&](int i, int, double v) { EXPECT_NEAR(v, i + 0.5, 1e-14); });
+    std::vector<float> got(6);
+    region.Resolve(got.data(), false, false);
+    for (int p = 0; p < 6; ++p) EXPECT_NEAR(got[p], p % 3 + 0.5, 1e-6);
+    // Resolve leaves the region empty.
+    region.Reset(3, 2);
+    region.Resolve(got.data(), true, true);
+    for (float v : got) EXPECT_EQ(v, 0.0f);
 }
 
 TEST(Slice, SphereVolumeInEveryMode) {
