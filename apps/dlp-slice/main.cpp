@@ -2,6 +2,7 @@
 // (thesis C4). Parses, calls microscatter::dlp, prints.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -10,12 +11,18 @@
 
 #include "microscatter/cli/cli.h"
 #include "microscatter/core/error.h"
+#include "microscatter/core/files.h"
+#include "microscatter/dlp/calibrate.h"
 #include "microscatter/dlp/cure.h"
 #include "microscatter/dlp/output.h"
 #include "microscatter/dlp/pattern.h"
+#include "microscatter/dlp/predict.h"
 #include "microscatter/dlp/printer.h"
 #include "microscatter/dlp/slice.h"
+#include "microscatter/image/image.h"
+#include "microscatter/microgeom/heightmap.h"
 #include "microscatter/microgeom/io.h"
+#include "microscatter/microgeom/metrics.h"
 
 namespace ms = microscatter;
 namespace dlp = microscatter::dlp;
@@ -51,6 +58,21 @@ void ParsePoint(const std::string& text, double& x, double& y) {
         !number(all.substr(sep + 1), y)) {
         throw ms::InvalidArgument(
             fmt::format("--at '{}': expected X,Y in µm, e.g. 1000,2000", text));
+    }
+}
+
+// "2000x1500" (µm), both > 0.
+void ParseSizeUm(const std::string& text, double& x, double& y) {
+    const std::size_t sep = text.find_first_of("xX");
+    auto number = [](std::string_view s, double& v) {
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
+    };
+    const std::string_view all(text);
+    if (sep == std::string::npos || !number(all.substr(0, sep), x) ||
+        !number(all.substr(sep + 1), y) || !(x > 0 && y > 0)) {
+        throw ms::InvalidArgument(fmt::format(
+            "--size '{}': expected WIDTHxHEIGHT in µm, both > 0, e.g. 2000x2000", text));
     }
 }
 
@@ -195,6 +217,52 @@ int main(int argc, char** argv) {
     info->add_option("archive", info_path, "the .sl1 archive")->required();
     info->add_flag("--json", info_json, "print JSON");
 
+    // ---- calibrate
+    auto* cal = app.add_subcommand("calibrate", "Write a calibration layer image (C4 Figs 8, 9)");
+    PrinterArgs cal_printer;
+    std::string cal_kind = "gradient", cal_out, cal_cure = "c4";
+    int band_px = 4;
+    AddPrinterOptions(cal, cal_printer);
+    cal->add_option("--pattern", cal_kind,
+                    "gradient | log-gradient (Eq 2 of a linear ramp) | "
+                    "checker (36 repetitions, Fig. 8)")
+        ->capture_default_str();
+    cal->add_option("--band-px", band_px, "gradient: columns per gray value")
+        ->capture_default_str();
+    cal->add_option("--cure", cal_cure, "log-gradient: the curve to invert (c4 | alpha,beta,gamma)")
+        ->capture_default_str();
+    cal->add_option("-o,--output", cal_out, "the image (.png)")->required();
+
+    // ---- fit-cure
+    auto* fitc = app.add_subcommand("fit-cure", "Fit C4 Eq 1 to measured voxel heights");
+    std::string fit_csv;
+    bool fit_json = false;
+    fitc->add_option("heights", fit_csv, "CSV of intensity,height_um (intensity 0..1 or 0..255)")
+        ->required();
+    fitc->add_flag("--json", fit_json, "print JSON");
+
+    // ---- predict
+    auto* pred = app.add_subcommand(
+        "predict", "Predict the printed top surface of a layer image or pattern (C4 §5)");
+    PrinterArgs pred_printer;
+    std::string pred_image, pred_pattern, pred_size = "2000x2000", pred_out, pred_cure = "c4";
+    dlp::PredictOptions pred_options;
+    bool pred_json = false;
+    AddPrinterOptions(pred, pred_printer);
+    pred->add_option("--image", pred_image, "a layer image (8-bit gray PNG) to predict");
+    pred->add_option("--pattern", pred_pattern, "or a pattern on a flat top face (as slice)");
+    pred->add_option("--size", pred_size, "the pattern's patch, WIDTHxHEIGHT µm")
+        ->capture_default_str();
+    pred->add_option("--cure", pred_cure, "the cure curve of the image (c4 | a,b,g | none)")
+        ->capture_default_str();
+    pred->add_option("--ground", pred_options.ground_scale,
+                     "scale of C4's ground-noise model (0: the input alone)")
+        ->capture_default_str();
+    pred->add_option("--seed", pred_options.seed, "seed of the ground noise")
+        ->capture_default_str();
+    pred->add_option("-o,--output", pred_out, "the heightmap (.exr, µm)")->required();
+    pred->add_flag("--json", pred_json, "print JSON");
+
     return ms::cli::Run(app, argc, argv, [&] {
         if (slice->parsed()) {
             const auto start = std::chrono::steady_clock::now();
@@ -250,6 +318,85 @@ int main(int argc, char** argv) {
                     "  time: {:.3f} s slicing and writing ({:.1f} layers/s), {:.3f} s in "
                     "all\n",
                     s.slice_seconds, s.layers / s.slice_seconds, total_s);
+            }
+        } else if (cal->parsed()) {
+            const dlp::PrinterProfile printer = MakePrinter(cal_printer, cal);
+            const auto kind = dlp::ParseCalibrationKind(cal_kind);
+            const auto curve = dlp::ParseCureCurve(cal_cure);
+            ms::CheckOutputPath(cal_out);
+            const auto bytes =
+                dlp::CalibrationImage(kind, printer, curve.value_or(dlp::CureCurve{}), band_px);
+            ms::image::WriteImage(cal_out, ms::image::ByteImage(printer.resolution_x,
+                                                                printer.resolution_y, 1, bytes));
+            fmt::print("{}: {} calibration image, {}×{} pixels of {} µm\n", cal_out, cal_kind,
+                       printer.resolution_x, printer.resolution_y, printer.pixel_pitch_um);
+        } else if (fitc->parsed()) {
+            const dlp::CureFit f = dlp::FitCureCurve(dlp::ReadCureSamples(fit_csv));
+            if (fit_json) {
+                ms::cli::PrintJson(json{{"alpha_um", f.curve.alpha_um},
+                                        {"beta_um", f.curve.beta_um},
+                                        {"gamma", f.curve.gamma},
+                                        {"alpha_se_um", f.alpha_se_um},
+                                        {"beta_se_um", f.beta_se_um},
+                                        {"gamma_se", f.gamma_se},
+                                        {"rms_residual_um", f.rms_residual_um},
+                                        {"samples", f.samples_used},
+                                        {"iterations", f.iterations}});
+            } else {
+                fmt::print(
+                    "alpha = {:.4f} ± {:.4f} µm\nbeta  = {:.4f} ± {:.4f} µm\n"
+                    "gamma = {:.5f} ± {:.5f}\nrms residual {:.4f} µm over {} samples "
+                    "({} iterations)\n--cure {:.6g},{:.6g},{:.6g}\n",
+                    f.curve.alpha_um, f.alpha_se_um, f.curve.beta_um, f.beta_se_um, f.curve.gamma,
+                    f.gamma_se, f.rms_residual_um, f.samples_used, f.iterations, f.curve.alpha_um,
+                    f.curve.beta_um, f.curve.gamma);
+            }
+        } else if (pred->parsed()) {
+            const dlp::PrinterProfile printer = MakePrinter(pred_printer, pred);
+            pred_options.gray.cure = dlp::ParseCureCurve(pred_cure);
+            if (pred_image.empty() == pred_pattern.empty()) {
+                throw ms::InvalidArgument("predict: give either --image or --pattern");
+            }
+            ms::CheckOutputPath(pred_out);
+            std::vector<std::uint8_t> bytes;
+            int w = 0, h = 0;
+            if (!pred_image.empty()) {
+                const ms::image::FloatImage img = ms::image::ReadImage(pred_image);
+                w = img.width();
+                h = img.height();
+                bytes.resize(static_cast<std::size_t>(w) * h);
+                for (int j = 0; j < h; ++j) {
+                    for (int i = 0; i < w; ++i) {
+                        bytes[static_cast<std::size_t>(j) * w + i] = static_cast<std::uint8_t>(
+                            std::lround(std::clamp(img.at(i, j, 0), 0.0f, 1.0f) * 255));
+                    }
+                }
+            } else {
+                double sx = 0, sy = 0;
+                ParseSizeUm(pred_size, sx, sy);
+                w = std::max(1, static_cast<int>(std::lround(sx / printer.pixel_pitch_um)));
+                h = std::max(1, static_cast<int>(std::lround(sy / printer.pixel_pitch_um)));
+                bytes =
+                    dlp::PatternLayer(dlp::ParsePattern(pred_pattern), w, h, printer.pixel_pitch_um,
+                                      printer.layer_um, pred_options.gray);
+            }
+            const mg::Heightmap map = dlp::PredictSurface(bytes, w, h, printer.pixel_pitch_um,
+                                                          printer.layer_um, pred_options);
+            mg::WriteHeightmap(pred_out, map);
+            const mg::HeightStats stats = mg::HeightmapHeightStats(map);
+            const double sdq = dlp::RmsSlope(map);
+            if (pred_json) {
+                ms::cli::PrintJson(json{{"output", pred_out},
+                                        {"width", w},
+                                        {"height", h},
+                                        {"pitch_um", printer.pixel_pitch_um},
+                                        {"sa_um", stats.sa_um},
+                                        {"sq_um", stats.sq_um},
+                                        {"sdq", sdq},
+                                        {"ground", pred_options.ground_scale}});
+            } else {
+                fmt::print("{}: {}×{} heights at {} µm; Sa {:.3f} µm, Sq {:.3f} µm, Sdq {:.4f}\n",
+                           pred_out, w, h, printer.pixel_pitch_um, stats.sa_um, stats.sq_um, sdq);
             }
         } else if (info->parsed()) {
             const dlp::Sl1Archive a = dlp::ReadSl1(info_path);

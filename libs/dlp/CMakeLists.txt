@@ -13,5 +13,7 @@ microscatter_add_library(NAME dlp
         png.cpp
         zip.cpp
         output.cpp
+        predict.cpp
+        calibrate.cpp
     PUBLIC_DEPS microscatter::core microscatter::microgeom
-    PRIVATE_DEPS embree TBB::tbb ZLIB::ZLIB fmt::fmt)
+    PRIVATE_DEPS embree TBB::tbb ZLIB::ZLIB Eigen3::Eigen fmt::fmt)

@@ -10,3 +10,4 @@ add_test(NAME dlp_app
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_test.sh $<TARGET_FILE:dlp-slice_app>
             ${CMAKE_CURRENT_BINARY_DIR}/app_test)
 set_tests_properties(dlp_app PROPERTIES LABELS unit TIMEOUT 300)
+microscatter_add_test(NAME dlp_pattern SOURCES pattern_test.cpp DEPS microscatter::dlp)

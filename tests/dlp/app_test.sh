@@ -49,6 +49,26 @@ grep -q "28 layers of 2560×1600" info.txt || fail "info text: $(head -1 info.tx
     --printer dlp9000-2x >/dev/null
 [ -f stack/00000.png ] && [ -f stack/00027.png ] && [ ! -f stack/00028.png ] || fail "stack files"
 
+# Calibration, the cure fit and the prediction.
+"$tool" calibrate --pattern checker -o checker.png | grep -q "checker calibration image" \
+    || fail "calibrate"
+python3 - <<'PY'
+import math
+with open("heights.csv", "w") as f:
+    f.write("intensity,height_um\n")
+    for k in range(40, 256, 8):
+        i = k / 255
+        f.write(f"{k},{17.71 + 10.24 * math.log(i + 0.01):.4f}\n")
+PY
+"$tool" fit-cure heights.csv --json >fit.json
+python3 - <<'PY' || fail "fit-cure: $(cat fit.json)"
+import json
+f = json.load(open("fit.json"))
+assert abs(f["alpha_um"] - 17.71) < 1e-3 and abs(f["beta_um"] - 10.24) < 1e-3, f
+PY
+"$tool" predict --pattern noise:A=2,B=16 --size 500x500 -o surface.exr --json >predict.json
+[ -f surface.exr ] && grep -q '"sq_um"' predict.json || fail "predict"
+
 expect_refusal() {  # expect_refusal PATTERN ARGS...: exit 1, stderr matches
     local pattern="$1"; shift
     set +e
