@@ -9,11 +9,13 @@
 # BSDF file with pictures of every slice (out/demo/bsdfgen/). Then the
 # supporting tools: the spectral tool (Fresnel curves of N-BK7 and gold, a
 # colour, water's index, sunlight's coherence length, the spectral sampling)
-# and the microgeom tool (a hemisphere patch subdivided, roughened, pictured).
+# and the microgeom tool (a hemisphere patch subdivided, roughened, pictured),
+# and the DLP slicer (examples/meshes/dome.obj to an SL1 archive and, with a
+# noise pattern, a PNG stack; a predicted printed surface).
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 
-case "${1:-}" in -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+case "${1:-}" in -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 out="${1:-${MICROSCATTER_ROOT}/out/demo}"
 
 ensure_packages
@@ -21,7 +23,7 @@ mkdir -p "${MICROSCATTER_ROOT}/build" "${POCL_CACHE_DIR}" "$out"
 release="${MICROSCATTER_ROOT}/build/release"
 log "building the tools in ${release}"
 configure_build "$release" -DCMAKE_BUILD_TYPE=Release
-build "$release" spectral_app microgeom_app bsdfgen_app
+build "$release" spectral_app microgeom_app bsdfgen_app dlp-slice_app
 bin="$release/bin"
 
 log "running the main job: bsdfgen demo; outputs in $out/bsdfgen"
@@ -45,6 +47,15 @@ log "running the microgeom tool"
 "$bin/microgeom" noise "$out/hemispheres_fine.ply" --sq 0.0136 --scale 0.5 --seed 1 \
     -o "$out/hemispheres_rough.ply" --preview "$out/hemispheres_rough.png"
 "$bin/microgeom" info "$out/hemispheres_rough.ply" | tee "$out/hemispheres_rough_info.txt"
+
+log "running the DLP slicer on examples/meshes/dome.obj; outputs in $out/dlp"
+mkdir -p "$out/dlp"
+"$bin/dlp-slice" slice "${MICROSCATTER_ROOT}/examples/meshes/dome.obj" --printer dlp9000-1x \
+    -o "$out/dlp/dome.sl1" | tee "$out/dlp/dome_slice.txt"
+"$bin/dlp-slice" slice "${MICROSCATTER_ROOT}/examples/meshes/dome.obj" --printer dlp9000-2x \
+    --pattern noise:A=0.625,B=32 -o "$out/dlp/dome_noise/" | tee "$out/dlp/dome_noise_slice.txt"
+"$bin/dlp-slice" info "$out/dlp/dome.sl1" | head -n 1
+"$bin/dlp-slice" predict --pattern noise:A=2,B=16 --size 1000x1000 -o "$out/dlp/noise_surface.exr"
 
 log "done. Outputs in $out:"
 ls -1 "$out" | sed 's/^/  /' >&2

@@ -10,3 +10,6 @@ microscatter_add_benchmark(NAME brdf SOURCES brdf_benchmark.cpp DEPS microscatte
 microscatter_add_benchmark(NAME mie SOURCES mie_benchmark.cpp DEPS microscatter::mie)
 microscatter_add_benchmark(NAME wave SOURCES wave_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom)
 microscatter_add_benchmark(NAME wave_full SOURCES wave_full_benchmark.cpp DEPS microscatter::bsdf microscatter::microgeom)
+microscatter_add_benchmark(NAME dlp SOURCES dlp_benchmark.cpp DEPS microscatter::dlp microscatter::microgeom CGAL::CGAL)
+target_include_directories(bench_dlp PRIVATE ${PROJECT_SOURCE_DIR}/libs/microgeom)
+target_compile_definitions(bench_dlp PRIVATE MICROSCATTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
