@@ -208,6 +208,9 @@ int main(int argc, char** argv) {
     slice->add_flag("--dither", write_options.gray.dither, "Floyd–Steinberg dithering to --bits");
     slice->add_option("--material", write_options.material, "material name for the archive")
         ->capture_default_str();
+    bool skip_self_check = false;
+    slice->add_flag("--no-self-intersection-check", skip_self_check,
+                    "skip the check that no two triangles cross (about 1 s per 75 k triangles)");
     slice->add_flag("--json", json_out, "print the summary as JSON");
 
     // ---- info
@@ -283,6 +286,7 @@ int main(int argc, char** argv) {
 
             const mg::Mesh mesh = mg::ReadMesh(mesh_path);
             dlp::CheckClosedMesh(mesh);
+            if (!skip_self_check) dlp::CheckSelfIntersections(mesh);
             const mg::Mesh placed = dlp::PlaceOnPlatform(mesh, printer, placement);
             const double volume = dlp::MeshVolume(placed);
             const dlp::Slicer slicer(placed, printer, slice_options);

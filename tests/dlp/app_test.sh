@@ -30,6 +30,9 @@ f 1 5 7 3
 f 2 4 8 6
 OBJ
 head -n 13 box.obj >open.obj
+# Two copies of the box, the second shifted into the first: they cross.
+{ cat box.obj; sed -n '1,8p' box.obj | awk '{print "v", $2 + 1, $3 + 0.5, $4 + 0.2}';
+  sed -n '9,14p' box.obj | awk '{print "f", $2 + 8, $3 + 8, $4 + 8, $5 + 8}'; } >crossing.obj
 
 "$tool" slice box.obj -o box.sl1 --json >box.json
 grep -q '"layers": 28' box.json || fail "0.5 mm at 18 µm is 28 layers: $(cat box.json)"
@@ -80,6 +83,7 @@ expect_refusal() {  # expect_refusal PATTERN ARGS...: exit 1, stderr matches
 }
 cp box.sl1 keep.sl1
 expect_refusal "boundary edge" slice open.obj -o box.sl1
+expect_refusal "intersects itself" slice crossing.obj -o box.sl1
 expect_refusal "does not fit the build area" slice box.obj --scale 20000 -o box.sl1
 expect_refusal "layer_um = 0" slice box.obj --layer-um 0 -o box.sl1
 expect_refusal "layer_um = -3" slice box.obj --layer-um -3 -o box.sl1

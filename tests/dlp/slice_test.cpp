@@ -325,6 +325,23 @@ TEST(Slice, BadInput) {
         EXPECT_NE(std::string(e.what()).find("boundary edge"), std::string::npos) << e.what();
     }
     EXPECT_NO_THROW(CheckClosedMesh(Box(10, 10, 10)));
+    // Two closed boxes that cross: each is valid, together they intersect.
+    microgeom::Mesh two = Box(10, 10, 10);
+    microgeom::Mesh other = Box(10, 10, 10);
+    Translate(other, 5, 5, 5);
+    for (auto t : other.triangles) {
+        for (auto& v : t) v += static_cast<std::uint32_t>(two.positions.size());
+        two.triangles.push_back(t);
+    }
+    two.positions.insert(two.positions.end(), other.positions.begin(), other.positions.end());
+    EXPECT_NO_THROW(CheckClosedMesh(two));
+    try {
+        CheckSelfIntersections(two);
+        FAIL() << "crossing boxes passed";
+    } catch (const InvalidArgument& e) {
+        EXPECT_NE(std::string(e.what()).find("intersects itself"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(CheckSelfIntersections(Sphere(100, 3)));
 }
 
 // The ray engine against the raster engine's exact mode. A box on pixel

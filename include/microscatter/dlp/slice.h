@@ -85,6 +85,12 @@ microgeom::Mesh PlaceOnPlatform(const microgeom::Mesh& mesh, const PrinterProfil
 // defects are (positions in the mesh's own units).
 void CheckClosedMesh(const microgeom::Mesh& mesh);
 
+// InvalidArgument unless no two triangles of the (closed, valid) mesh cross
+// each other (CGAL's self_intersections; triangles sharing an edge or a
+// vertex may touch there), naming the first pairs and where they are. About
+// a second for 75 k triangles.
+void CheckSelfIntersections(const microgeom::Mesh& mesh);
+
 // The signed volume enclosed by the triangles (divergence theorem, in double),
 // in the mesh's units cubed; positive for outward normals.
 double MeshVolume(const microgeom::Mesh& mesh);
