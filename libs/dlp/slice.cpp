@@ -49,6 +49,12 @@ void CheckSliceOptions(const SliceOptions& o) {
     if (o.subslices < 1 || o.subslices > 4096) {
         throw InvalidArgument(fmt::format("subslices = {} is outside [1, 4096]", o.subslices));
     }
+    if (o.engine == Engine::kRay && o.aa != Antialiasing::kExact) {
+        throw InvalidArgument(fmt::format(
+            "--aa {} with the ray engine: its rays are exact in z (use --aa exact, the default, "
+            "and --ray-samples for x and y); 2d and 3d are raster modes",
+            AntialiasingName(o.aa)));
+    }
     if (o.ray_samples < 1 || o.ray_samples > 64) {
         throw InvalidArgument(
             fmt::format("ray samples per axis = {} is outside [1, 64]", o.ray_samples));

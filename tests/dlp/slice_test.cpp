@@ -315,6 +315,10 @@ TEST(Slice, BadInput) {
     SliceOptions options;
     options.subslices = 0;
     EXPECT_THROW(Slicer(Box(10, 10, 10), printer, options), InvalidArgument);
+    SliceOptions ray_2d;
+    ray_2d.engine = Engine::kRay;
+    ray_2d.aa = Antialiasing::k2D;
+    EXPECT_THROW(CheckSliceOptions(ray_2d), InvalidArgument);
     // An open mesh: one face removed. The message says where the hole is.
     microgeom::Mesh open = Box(10, 10, 10);
     open.triangles.pop_back();

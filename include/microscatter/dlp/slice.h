@@ -31,8 +31,9 @@
 // Two engines (C4 §3.4): kRaster computes the above; kRay traces vertical
 // rays with Embree through sample positions jittered within each pixel and
 // counts crossings (parity) to find the fraction of each layer's height
-// inside along each ray: exact in z, sampled in x and y (it implements kExact
-// in z only; `aa` then only selects how many samples per pixel are used).
+// inside along each ray: exact in z, sampled in x and y. It has no 2D or
+// subslice mode (CheckSliceOptions refuses them); ray_samples sets its
+// samples per pixel.
 #pragma once
 
 #include <cstdint>
@@ -62,7 +63,8 @@ struct SliceOptions {
     std::uint64_t seed = 0;  // kRay jitter
 };
 
-// InvalidArgument naming the field and its allowed range.
+// InvalidArgument naming the field and its allowed range, or the ray engine
+// with an antialiasing mode other than kExact.
 void CheckSliceOptions(const SliceOptions& options);
 
 // How a mesh is put on the build platform.
