@@ -11,9 +11,11 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
@@ -320,12 +322,24 @@ SliceSummary WriteSlices(const Slicer& slicer, const std::string& path, const Wr
     std::vector<std::uint8_t> top(static_cast<std::size_t>(top_w) * top_h, 0);
     double coverage_sum = 0;
     int next = 0;
+    // Exceptions do not cross the pipeline: TBB would drop the layers in
+    // flight without destroying them. The first one is kept, the source
+    // stops, the layers still in flight pass through unused, and it is
+    // rethrown once the pipeline has drained.
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    std::atomic<bool> failed{false};
+    auto keep = [&](std::exception_ptr e) {
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = e;
+        failed = true;
+    };
     const auto tokens = static_cast<std::size_t>(2 * tbb::this_task_arena::max_concurrency() + 1);
     tbb::parallel_pipeline(
         tokens,
         tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
                                     [&](tbb::flow_control& fc) {
-                                        if (next >= layers) {
+                                        if (next >= layers || failed) {
                                             fc.stop();
                                             return 0;
                                         }
@@ -333,26 +347,40 @@ SliceSummary WriteSlices(const Slicer& slicer, const std::string& path, const Wr
                                     }) &
             tbb::make_filter<int, std::shared_ptr<EncodedLayer>>(
                 tbb::filter_mode::parallel,
-                [&](int k) { return std::make_shared<EncodedLayer>(ProduceLayer(slicer, k, o)); }) &
+                [&](int k) -> std::shared_ptr<EncodedLayer> {
+                    if (failed) return nullptr;
+                    try {
+                        return std::make_shared<EncodedLayer>(ProduceLayer(slicer, k, o));
+                    } catch (...) {
+                        keep(std::current_exception());
+                        return nullptr;
+                    }
+                }) &
             tbb::make_filter<std::shared_ptr<EncodedLayer>, void>(
                 tbb::filter_mode::serial_in_order, [&](const std::shared_ptr<EncodedLayer>& e) {
-                    const std::string name = fmt::format("{}{:05d}.png", job, e->index);
-                    if (zip) {
-                        zip->Add(name, e->png, false);
-                    } else {
-                        stack->Add(name, e->png);
-                    }
-                    for (int j = 0; j < e->bh; ++j) {
-                        for (int i = 0; i < e->bw; ++i) {
-                            std::uint8_t& t =
-                                top[static_cast<std::size_t>(e->by0 + j) * top_w + e->bx0 + i];
-                            t = std::max(t, e->blocks[static_cast<std::size_t>(j) * e->bw + i]);
+                    if (!e || failed) return;
+                    try {
+                        const std::string name = fmt::format("{}{:05d}.png", job, e->index);
+                        if (zip) {
+                            zip->Add(name, e->png, false);
+                        } else {
+                            stack->Add(name, e->png);
                         }
+                        for (int j = 0; j < e->bh; ++j) {
+                            for (int i = 0; i < e->bw; ++i) {
+                                std::uint8_t& t =
+                                    top[static_cast<std::size_t>(e->by0 + j) * top_w + e->bx0 + i];
+                                t = std::max(t, e->blocks[static_cast<std::size_t>(j) * e->bw + i]);
+                            }
+                        }
+                        coverage_sum += e->coverage_sum;
+                        for (int b = 0; b < 256; ++b) s.histogram[b] += e->histogram[b];
+                        if (o.progress) o.progress(e->index + 1, layers);
+                    } catch (...) {
+                        keep(std::current_exception());
                     }
-                    coverage_sum += e->coverage_sum;
-                    for (int b = 0; b < 256; ++b) s.histogram[b] += e->histogram[b];
-                    if (o.progress) o.progress(e->index + 1, layers);
                 }));
+    if (failure) std::rethrow_exception(failure);
     const double voxel = printer.pixel_pitch_um * printer.pixel_pitch_um * printer.layer_um;
     s.sliced_volume_um3 = coverage_sum * voxel;
     double printed_sum = 0;

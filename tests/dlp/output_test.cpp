@@ -222,7 +222,7 @@ TEST_F(OutputTest, PngStackReplacesAFolderOnlyWhenComplete) {
     WriteSlices(slicer, folder + "/", {}, MeshVolume(box));
     EXPECT_FALSE(fs::exists(folder + "/old.txt"));
     for (int k = 0; k < slicer.layer_count(); ++k) {
-        char name[16];
+        char name[32];
         std::snprintf(name, sizeof name, "/%05d.png", k);
         const auto png = detail::DecodePng(ReadFileToString(folder + name), name);
         EXPECT_EQ(png.width, 160);
