@@ -121,8 +121,7 @@ EncodedLayer ProduceLayer(const Slicer& slicer, int k, const WriteOptions& o) {
         for (int x = 0; x < r.width;) {
             // Runs: layer rows are mostly long stretches of one value.
             const std::uint8_t v = row[x];
-            int end = x + 1;
-            while (end < r.width && row[end] == v) ++end;
+            const int end = detail::RunEnd(row, x, r.width);
             histogram[v] += static_cast<std::uint64_t>(end - x);
             if (v > 0) {
                 for (int b = (r.x0 + x) / kTopBin; b <= (r.x0 + end - 1) / kTopBin; ++b) {
@@ -137,14 +136,11 @@ EncodedLayer ProduceLayer(const Slicer& slicer, int k, const WriteOptions& o) {
     out.histogram[0] +=
         static_cast<std::uint64_t>(printer.resolution_x) * printer.resolution_y - bytes.size();
     // Full-width rows: the region's bytes with zeros either side.
-    const int w = printer.resolution_x;
-    std::vector<std::uint8_t> line(static_cast<std::size_t>(w), 0);
-    out.png = detail::EncodeRunsPng(w, printer.resolution_y, [&](int y) -> const std::uint8_t* {
-        if (r.empty() || y < r.y0 || y >= r.y0 + r.height) return nullptr;
-        std::copy_n(bytes.data() + static_cast<std::size_t>(y - r.y0) * r.width, r.width,
-                    line.data() + r.x0);
-        return line.data();
-    });
+    out.png = detail::EncodeRunsPng(
+        printer.resolution_x, printer.resolution_y, [&](int y) -> detail::RowSpan {
+            if (r.empty() || y < r.y0 || y >= r.y0 + r.height) return {};
+            return {bytes.data() + static_cast<std::size_t>(y - r.y0) * r.width, r.x0, r.width};
+        });
     return out;
 }
 

@@ -149,8 +149,7 @@ constexpr std::uint64_t kAdlerModulus = 65521;
 
 }  // namespace
 
-std::string EncodeRunsPng(int width, int height,
-                          const std::function<const std::uint8_t*(int)>& row) {
+std::string EncodeRunsPng(int width, int height, const std::function<RowSpan(int)>& row) {
     std::string idat;
     idat += static_cast<char>(0x78);  // zlib: deflate, 32 KiB window
     idat += static_cast<char>(0x01);  // no dictionary, fastest; (0x7801 % 31 == 0)
@@ -186,20 +185,18 @@ std::string EncodeRunsPng(int width, int height,
         run_length = n;
     };
     for (int j = 0; j < height; ++j) {
-        const std::uint8_t* bytes = row(j);
-        if (bytes == nullptr) {
+        const RowSpan span = row(j);
+        if (span.data == nullptr || span.length <= 0) {
             add(0, static_cast<std::uint64_t>(width) + 1);  // filter byte None and zeros
             continue;
         }
-        add(0, 1);
-        int i = 0;
-        while (i < width) {
-            const std::uint8_t v = bytes[i];
-            int k = i + 1;
-            while (k < width && bytes[k] == v) ++k;
-            add(v, static_cast<std::uint64_t>(k - i));
+        add(0, 1 + static_cast<std::uint64_t>(span.x0));
+        for (int i = 0; i < span.length;) {
+            const int k = RunEnd(span.data, i, span.length);
+            add(span.data[i], static_cast<std::uint64_t>(k - i));
             i = k;
         }
+        add(0, static_cast<std::uint64_t>(width - span.x0 - span.length));
     }
     if (run_length > 0) emit(run_value, run_length);
     PutFixedSymbol(bits, 256);  // end of block

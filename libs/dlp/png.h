@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <vector>
@@ -23,9 +24,30 @@ std::string EncodePng(int width, int height, int channels,
 // block with the fixed Huffman codes (RFC 1951 §3.2.6) holding each run as a
 // literal and matches at distance 1, and the Adler-32 checksum is updated run
 // by run in closed form; the cost is per run, not per byte. `row(j)` returns
-// row j's width bytes, or nullptr for a row of zeros.
-std::string EncodeRunsPng(int width, int height,
-                          const std::function<const std::uint8_t*(int)>& row);
+// the part of row j that may be non-zero: `length` bytes at `data` for
+// columns x0 .. x0 + length − 1, zeros elsewhere (data nullptr: all zeros).
+struct RowSpan {
+    const std::uint8_t* data = nullptr;
+    int x0 = 0;
+    int length = 0;
+};
+std::string EncodeRunsPng(int width, int height, const std::function<RowSpan(int)>& row);
+
+// The end of the run of equal bytes that starts at p[i] (i < n): the first
+// k > i with p[k] != p[i], or n. Compares 8 bytes at a time.
+inline int RunEnd(const std::uint8_t* p, int i, int n) {
+    const std::uint8_t v = p[i];
+    const std::uint64_t pattern = 0x0101010101010101ULL * v;
+    int k = i + 1;
+    while (k + 8 <= n) {
+        std::uint64_t word;
+        std::memcpy(&word, p + k, 8);
+        if (word != pattern) break;
+        k += 8;
+    }
+    while (k < n && p[k] == v) ++k;
+    return k;
+}
 
 struct DecodedPng {
     int width = 0, height = 0, channels = 0;

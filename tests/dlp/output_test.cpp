@@ -126,8 +126,15 @@ TEST(Png, RunEncoderRoundTrips) {
             image[static_cast<std::size_t>(j) * w + i] = v;
         }
     }
-    const std::string png = detail::EncodeRunsPng(w, h, [&](int j) -> const std::uint8_t* {
-        return j % 3 == 0 ? nullptr : image.data() + static_cast<std::size_t>(j) * w;
+    // Rows of zeros as nullptr, the others as spans of the middle part
+    // (zeros beyond them are the encoder's).
+    const std::string png = detail::EncodeRunsPng(w, h, [&](int j) -> detail::RowSpan {
+        if (j % 3 == 0) return {};
+        const std::uint8_t* data = image.data() + static_cast<std::size_t>(j) * w;
+        int x0 = 0, x1 = w;
+        while (x0 < x1 && data[x0] == 0) ++x0;
+        while (x1 > x0 && data[x1 - 1] == 0) --x1;
+        return {data + x0, x0, x1 - x0};
     });
     const detail::DecodedPng back = detail::DecodePng(png, "test");
     ASSERT_EQ(back.width, w);
