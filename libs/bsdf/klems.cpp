@@ -269,22 +269,9 @@ KlemsDocument MakeKlemsDocument(const BsdfTable& table, const KlemsExportOptions
     const std::size_t per_hemi = table.grid.bins_per_hemisphere();
     const double bin_area = table.grid.projected_solid_angle();
 
-    // XYZ weights per wavelength (the bands of the table's sampling, as the
-    // slice pictures colour them); an achromatic table is one flat spectrum.
-    std::vector<std::array<double, 3>> weights(nw);
-    const spectral::Xyz white = spectral::WhitePoint(options.illuminant);
-    if (table.metadata.achromatic || nw == 1) {
-        for (auto& w : weights)
-            w = {white.y / double(nw), white.x / double(nw), white.z / double(nw)};
-    } else {
-        const spectral::SpectralColourMatrix m = spectral::SpectralToXyzMatrix(
-            spectral::SpectralSampling::FromWavelengths(
-                table.wavelengths_nm,
-                std::min(spectral::kVisibleMinNm, table.wavelengths_nm.front()),
-                std::max(spectral::kVisibleMaxNm, table.wavelengths_nm.back())),
-            options.illuminant);
-        for (std::size_t w = 0; w < nw; ++w) weights[w] = {m(1, w), m(0, w), m(2, w)};
-    }
+    // Y, X, Z per wavelength: the matrices' order (Visible, CIE-X, CIE-Z).
+    std::vector<std::array<double, 3>> weights = window_xml::XyzWeights(table, options.illuminant);
+    for (auto& w : weights) std::swap(w[0], w[1]);
 
     // Bin-to-patch shares per rotation (one for a table on the basis itself,
     // one per azimuth for a rotated single-azimuth table).

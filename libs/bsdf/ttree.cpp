@@ -272,20 +272,9 @@ TensorTreeDocument MakeTensorTreeDocument(const TabulatedBsdf& bsdf,
     const BsdfTable& table = bsdf.table();
     CheckTensorTreeExportable(table, options);
     const std::size_t nw = table.wavelengths_nm.size();
-    std::vector<std::array<double, 3>> weights(nw);  // X, Y, Z per wavelength
+    const std::vector<std::array<double, 3>> weights =
+        window_xml::XyzWeights(table, options.illuminant);
     const spectral::Xyz white = spectral::WhitePoint(options.illuminant);
-    if (table.metadata.achromatic || nw == 1) {
-        for (auto& w : weights)
-            w = {white.x / double(nw), white.y / double(nw), white.z / double(nw)};
-    } else {
-        const spectral::SpectralColourMatrix m = spectral::SpectralToXyzMatrix(
-            spectral::SpectralSampling::FromWavelengths(
-                table.wavelengths_nm,
-                std::min(spectral::kVisibleMinNm, table.wavelengths_nm.front()),
-                std::max(spectral::kVisibleMaxNm, table.wavelengths_nm.back())),
-            options.illuminant);
-        for (std::size_t w = 0; w < nw; ++w) weights[w] = {m(0, w), m(1, w), m(2, w)};
-    }
     const double white_den = white.x + 15 * white.y + 3 * white.z;
     const double white_u = 4 * white.x / white_den, white_v = 9 * white.y / white_den;
 

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "microscatter/core/error.h"
+#include "microscatter/spectral/spectrum.h"
 
 namespace microscatter::bsdf::window_xml {
 
@@ -32,6 +33,26 @@ bool SingleAzimuth(const BsdfTable& table, bool from_below, double* phi_deg) {
     }
     if (phi_deg != nullptr) *phi_deg = phi;
     return found;
+}
+
+std::vector<std::array<double, 3>> XyzWeights(const BsdfTable& table,
+                                              spectral::Illuminant illuminant) {
+    const std::size_t nw = table.wavelengths_nm.size();
+    std::vector<std::array<double, 3>> weights(nw);
+    if (table.metadata.achromatic || nw == 1) {
+        const spectral::Xyz white = spectral::WhitePoint(illuminant);
+        for (auto& w : weights) {
+            w = {white.x / double(nw), white.y / double(nw), white.z / double(nw)};
+        }
+        return weights;
+    }
+    const spectral::SpectralColourMatrix m = spectral::SpectralToXyzMatrix(
+        spectral::SpectralSampling::FromWavelengths(
+            table.wavelengths_nm, std::min(spectral::kVisibleMinNm, table.wavelengths_nm.front()),
+            std::max(spectral::kVisibleMaxNm, table.wavelengths_nm.back())),
+        illuminant);
+    for (std::size_t w = 0; w < nw; ++w) weights[w] = {m(0, w), m(1, w), m(2, w)};
+    return weights;
 }
 
 std::string Escape(std::string_view text) {

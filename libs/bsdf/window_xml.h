@@ -3,11 +3,14 @@
 // checks, and the table questions both ask.
 #pragma once
 
+#include <array>
 #include <pugixml.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "microscatter/bsdf/table.h"
+#include "microscatter/spectral/colour.h"
 
 namespace microscatter::bsdf::window_xml {
 
@@ -32,6 +35,12 @@ bool HasSide(const BsdfTable& table, bool from_below);
 // (returned in phi_deg when there is one): an isotropic table as
 // TabulatedBsdf reads it.
 bool SingleAzimuth(const BsdfTable& table, bool from_below, double* phi_deg = nullptr);
+
+// CIE X, Y, Z weights per wavelength of the table (each wavelength standing
+// for its band, as the slice pictures colour it; an achromatic table is one
+// flat spectrum): XYZ = Σ_w weights[w]·f_w.
+std::vector<std::array<double, 3>> XyzWeights(const BsdfTable& table,
+                                              spectral::Illuminant illuminant);
 
 // The document up to and including <DataDefinition>'s opening tag, and its
 // end; `comment` becomes an XML comment.
