@@ -151,30 +151,26 @@ std::string ExportTable(const BsdfTable& table, ExportFormat format, const Expor
 std::string DetectBsdfFileFormat(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(fmt::format("cannot open '{}'", path));
-    char head[64] = {};
-    in.read(head, sizeof(head));
-    const std::string_view bytes(head, std::size_t(in.gcount()));
-    if (bytes.size() >= 4 && bytes.substr(0, 4) == std::string_view("\x76\x2f\x31\x01", 4)) {
+    // The first 8 KB: magic bytes, or an XML document's IncidentDataStructure.
+    std::string head(8192, '\0');
+    in.read(head.data(), std::streamsize(head.size()));
+    head.resize(std::size_t(in.gcount()));
+    if (head.size() >= 4 && head.compare(0, 4, std::string_view("\x76\x2f\x31\x01", 4)) == 0) {
         return "bsdf";
     }
     if (LooksLikeRglFile(path)) return "rgl";
-    if (bytes.size() >= 12) {
+    if (head.size() >= 12) {
         int dims[3];
-        std::memcpy(dims, head, sizeof(dims));
+        std::memcpy(dims, head.data(), sizeof(dims));
         if (dims[0] == MerlBrdf::kThetaH && dims[1] == MerlBrdf::kThetaD &&
             dims[2] == MerlBrdf::kPhiD) {
             return "merl";
         }
     }
-    std::size_t p = 0;
-    while (p < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[p]))) ++p;
-    if (bytes.substr(p, 1) == "<") {
+    const std::size_t p = head.find_first_not_of(" \t\r\n");
+    if (p != std::string::npos && head[p] == '<') {
         // Klems matrices or tensor trees: the IncidentDataStructure says.
-        std::ifstream again(path, std::ios::binary);
-        std::string headpart(8192, '\0');
-        again.read(headpart.data(), std::streamsize(headpart.size()));
-        headpart.resize(std::size_t(again.gcount()));
-        return headpart.find("<IncidentDataStructure>TensorTree") != std::string::npos
+        return head.find("<IncidentDataStructure>TensorTree") != std::string::npos
                    ? "radiance-ttree"
                    : "radiance-klems";
     }

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "microscatter/core/error.h"
+#include "microscatter/core/xml.h"
 #include "microscatter/spectral/spectrum.h"
 
 namespace microscatter::bsdf::window_xml {
@@ -55,29 +56,6 @@ std::vector<std::array<double, 3>> XyzWeights(const BsdfTable& table,
     return weights;
 }
 
-std::string Escape(std::string_view text) {
-    std::string out;
-    for (char c : text) {
-        switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            default:
-                out += c;
-        }
-    }
-    return out;
-}
-
 std::string Head(const std::string& material_name, double thickness_mm,
                  const std::string& comment) {
     std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
@@ -93,7 +71,7 @@ std::string Head(const std::string& material_name, double thickness_mm,
         "xsi:schemaLocation=\"http://windows.lbl.gov/BSDF-v1.4.xsd\">\n"
         "<WindowElementType>System</WindowElementType>\n<FileType>BSDF</FileType>\n"
         "<Optical>\n<Layer>\n\t<Material>\n";
-    out += fmt::format("\t\t<Name>{}</Name>\n", Escape(material_name));
+    out += fmt::format("\t\t<Name>{}</Name>\n", XmlEscape(material_name));
     out += "\t\t<Manufacturer>microscatter</Manufacturer>\n\t\t<DeviceType>Other</DeviceType>\n";
     out += fmt::format("\t\t<Thickness unit=\"millimeter\">{:.9g}</Thickness>\n", thickness_mm);
     out += "\t</Material>\n\t<DataDefinition>\n";

@@ -46,7 +46,6 @@ std::vector<std::array<double, 3>> XyzWeights(const BsdfTable& table,
 // end; `comment` becomes an XML comment.
 std::string Head(const std::string& material_name, double thickness_mm, const std::string& comment);
 inline constexpr const char* kTail = "</Layer>\n</Optical>\n</WindowElement>\n";
-std::string Escape(std::string_view text);
 
 // Parses and checks what Radiance's loader checks first (well-formed XML,
 // root <WindowElement xmlns="http://windows.lbl.gov">, FileType BSDF) and

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "chart_internal.h"
+#include "microscatter/core/xml.h"
 #include "microscatter/plot/chart.h"
 #include "text.h"
 
@@ -14,32 +15,7 @@ namespace {
 
 std::string Hex(Color c) { return fmt::format("#{:02x}{:02x}{:02x}", c.r, c.g, c.b); }
 
-std::string Escape(std::string_view text) {
-    std::string out;
-    out.reserve(text.size());
-    for (char c : text) {
-        switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            case '\'':
-                out += "&apos;";
-                break;
-            default:
-                out.push_back(c);
-        }
-    }
-    return out;
-}
+using microscatter::XmlEscape;
 
 // Coordinates with two decimals, without trailing zeros.
 std::string Num(double v) {
@@ -68,14 +44,14 @@ std::string TextContent(std::string_view text, int scale) {
         shift = target;
         const bool script = run.level != text::Level::kNormal;
         if (dy == 0.0 && !script) {
-            out += Escape(run.utf8);
+            out += XmlEscape(run.utf8);
             continue;
         }
         out += "<tspan";
         if (dy != 0.0) out += fmt::format(" dy=\"{}\"", Num(dy));
         if (script && script_size != size)
             out += fmt::format(" font-size=\"{}\"", Num(script_size));
-        out += ">" + Escape(run.utf8) + "</tspan>";
+        out += ">" + XmlEscape(run.utf8) + "</tspan>";
     }
     if (shift != 0.0) out += fmt::format("<tspan dy=\"{}\"></tspan>", Num(-shift));
     return out;
@@ -223,8 +199,8 @@ std::string Chart::ToSvg(int width, int height) const {
     for (std::size_t i = 0; i < series_.size(); ++i) {
         const Series& series = series_[i];
         svg += fmt::format("<g class=\"series\" id=\"series-{}\" data-name=\"{}\">\n", i,
-                           Escape(series.name));
-        if (!series.name.empty()) svg += "<title>" + Escape(series.name) + "</title>\n";
+                           XmlEscape(series.name));
+        if (!series.name.empty()) svg += "<title>" + XmlEscape(series.name) + "</title>\n";
         const auto polylines = detail::SeriesPolylines(series, layout);
         const double width_px = detail::LineWidth(series, m);
         if (series.style.line) {
