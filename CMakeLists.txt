@@ -6,6 +6,14 @@ option(MICROSCATTER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MICROSCATTER_ENABLE_OPENCL "Build the OpenCL backends" ON)
 option(MICROSCATTER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MICROSCATTER_WERROR "Treat compiler warnings as errors" OFF)
+# bsdfgen across MPI ranks (mpirun -np N bsdfgen run ...): OpenMPI from Debian.
+# Without it bsdfgen computes every slice in one process (--shard and merge
+# still split a run across machines).
+find_package(MPI COMPONENTS CXX QUIET)
+option(MICROSCATTER_ENABLE_MPI "bsdfgen run across MPI ranks" ${MPI_CXX_FOUND})
+if(MICROSCATTER_ENABLE_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "MICROSCATTER_ENABLE_MPI is on but MPI was not found (Debian: libopenmpi-dev)")
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

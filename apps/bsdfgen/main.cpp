@@ -9,9 +9,15 @@
 #include <map>
 #include <sstream>
 
+#ifdef MICROSCATTER_HAVE_MPI
+#include <mpi.h>
+#endif
+
+#include "distributed.h"
 #include "export_command.h"
 #include "microscatter/bsdf/analyze.h"
 #include "microscatter/bsdf/file.h"
+#include "microscatter/bsdf/folder.h"
 #include "microscatter/bsdf/pictures.h"
 #include "microscatter/bsdf/simulate.h"
 #include "microscatter/cli/cli.h"
@@ -306,6 +312,9 @@ struct RunArgs {
     std::string output, pictures;
     std::vector<std::string> exports;
     bool json = false, quiet = false;
+    // Large and distributed runs (docs/tools/bsdfgen.md, "Large runs").
+    std::string layout = "auto", shard;
+    bool resume = false;
 };
 
 void AddRunOptions(CLI::App* cmd, RunArgs& a) {
@@ -397,6 +406,16 @@ void AddRunOptions(CLI::App* cmd, RunArgs& a) {
         "work");
     cmd->add_flag("--json", a.json, "print the result's summary as JSON");
     cmd->add_flag("--quiet", a.quiet, "no progress bar");
+    cmd->add_option("--layout", a.layout,
+                    "the result as one OpenEXR file, or a folder of one file per incident "
+                    "direction (tables too large for memory); auto: a file up to 1 GiB of bins")
+        ->capture_default_str();
+    cmd->add_flag("--resume", a.resume,
+                  "finish the interrupted run of this same command (its OUTPUT.partial folder), "
+                  "computing only the incident directions not on disk");
+    cmd->add_option("--shard", a.shard,
+                    "K/N: compute every N-th incident direction from the K-th into the folder "
+                    "-o names; join the N shards with 'bsdfgen merge'");
 }
 
 // --wavelengths: "450,550,650" (nm), "400:700:8" (the centres of 8 equal bands
@@ -539,56 +558,10 @@ void RunAnalysis(const RunArgs& a, const std::string& command_line) {
     }
 }
 
-bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
-    const auto start = std::chrono::steady_clock::now();
-    if (a.geometry.empty() == a.generate.empty()) {
-        throw ms::InvalidArgument("give the microgeometry with --geometry FILE or --generate KIND");
-    }
-    if (!a.output.empty()) ms::CheckOutputPath(a.output);
-    const bs::Material material = bs::Material::Parse(a.material);
-    const bs::SimulationOptions base = MakeOptions(a, command_line);
-    const mg::Mesh mesh =
-        a.geometry.empty() ? GenerateFromSpec(a.generate) : mg::ReadMesh(a.geometry);
-    // Simulate validates the mesh before any work (ValidateGeometry).
-    bs::SimulationOptions options = base;
-    // Exports are checked against the incident directions before any work.
-    bs::ExportOptions export_options;
-    const auto exports =
-        bsdfgen::PlanExports(a.exports, options.incident, a.incident_basis, &export_options);
-    std::cerr << fmt::format(
-        "bsdfgen: {} ({} triangles, {:.3g} x {:.3g} um), {}, mode {}, {} "
-        "slice direction{}, {} samples each at most\n",
-        mesh.source, mesh.triangle_count(), mesh.tiling.tile.width(), mesh.tiling.tile.height(),
-        material.Describe(), a.mode, options.incident.size(),
-        options.incident.size() == 1 ? "" : "s", options.samples);
-    std::unique_ptr<ms::cli::ProgressBar> bar;
-    // The run's choices and warnings as they are made, above the bar.
-    options.note = [&bar](const std::string& line) {
-        if (bar) {
-            bar->Message("bsdfgen: " + line);
-        } else {
-            std::cerr << "bsdfgen: " << line << "\n";
-        }
-    };
-    if (!a.quiet) {
-        bar = std::make_unique<ms::cli::ProgressBar>("bsdfgen", 1.0);
-        options.progress = [&bar](const bs::Progress& p) {
-            const double done =
-                (double(p.slice) + double(p.samples) / double(p.samples_max)) / double(p.slices);
-            bar->Update(
-                std::min(done, 1.0),
-                p.wave ? fmt::format("slice {}/{}, wave optics", p.slice + 1, p.slices)
-                       : fmt::format("slice {}/{}, {:.2e} samples, rel. err {:.1e}", p.slice + 1,
-                                     p.slices, double(p.samples), p.relative_error));
-        };
-    }
-    bs::BsdfTable table = bs::Simulate(mesh, material, options);
-    if (bar) bar->Finish();
-    if (!a.output.empty()) {
-        bs::WriteBsdfFile(a.output, table);
-        std::cerr << fmt::format("bsdfgen: wrote {} ({} slices, {:.1f} s)\n", a.output,
-                                 table.slices.size(), Seconds(start));
-    }
+// Prints a table's summary and writes its exports and pictures.
+void ReportTable(const RunArgs& a, const bs::BsdfTable& table,
+                 const std::vector<bsdfgen::PlannedExport>& exports,
+                 const bs::ExportOptions& export_options) {
     bsdfgen::WriteExports(exports, table, export_options);
     if (!a.pictures.empty()) {
         const std::string stem =
@@ -601,7 +574,228 @@ bs::BsdfTable RunSimulation(const RunArgs& a, const std::string& command_line) {
     } else {
         PrintSliceTable(table);
     }
-    return table;
+}
+
+std::string Duration(double seconds) {
+    if (seconds < 90.0) return fmt::format("{:.0f} s", seconds);
+    if (seconds < 5400.0) return fmt::format("{:.0f} min", seconds / 60.0);
+    return fmt::format("{:.1f} h", seconds / 3600.0);
+}
+
+void RunSimulation(const RunArgs& a, const std::string& command_line,
+                   const bsdfgen::Ranks& ranks = {}) {
+    const auto start = std::chrono::steady_clock::now();
+    if (a.geometry.empty() == a.generate.empty()) {
+        throw ms::InvalidArgument("give the microgeometry with --geometry FILE or --generate KIND");
+    }
+    const bs::Layout layout_asked = bs::ParseLayout(a.layout);
+    const bool sharded = !a.shard.empty();
+    const bs::Shard shard = sharded ? bs::ParseShard(a.shard) : bs::Shard{};
+    if (a.output.empty() && (sharded || a.resume || ranks.size > 1)) {
+        throw ms::InvalidArgument(
+            fmt::format("{} writes its result as it goes: give the output with -o",
+                        sharded    ? "--shard"
+                        : a.resume ? "--resume"
+                                   : "a run across MPI ranks"));
+    }
+    if (sharded && layout_asked == bs::Layout::kFile) {
+        throw ms::InvalidArgument(
+            "--shard writes a folder (--layout folder) that 'bsdfgen merge' joins with the "
+            "other shards; --layout file is for the merged result");
+    }
+    if (sharded && (!a.exports.empty() || !a.pictures.empty())) {
+        throw ms::InvalidArgument(
+            "--shard: a shard holds part of the table; export and draw the merged one "
+            "('bsdfgen merge ... -o FILE', then 'bsdfgen export' or 'bsdfgen slice')");
+    }
+    const std::string partial = a.output + ".partial";
+    if (!a.output.empty()) {
+        if (!std::filesystem::is_directory(a.output)) ms::CheckOutputPath(a.output);
+        std::error_code ec;
+        if (std::filesystem::exists(partial, ec) && !a.resume) {
+            throw ms::InvalidArgument(fmt::format(
+                "{} holds an interrupted run of {}: add --resume to finish it (the same command "
+                "line), or remove that folder to start again",
+                partial, a.output));
+        }
+    }
+    const bs::Material material = bs::Material::Parse(a.material);
+    const bs::SimulationOptions base = MakeOptions(a, command_line);
+    const mg::Mesh mesh =
+        a.geometry.empty() ? GenerateFromSpec(a.generate) : mg::ReadMesh(a.geometry);
+    // SimulationRun validates the mesh before any work (ValidateGeometry).
+    bs::SimulationOptions options = base;
+    // Exports are checked against the incident directions before any work.
+    bs::ExportOptions export_options;
+    const auto exports =
+        bsdfgen::PlanExports(a.exports, options.incident, a.incident_basis, &export_options);
+    if (ranks.root()) {
+        std::cerr << fmt::format(
+            "bsdfgen: {} ({} triangles, {:.3g} x {:.3g} um), {}, mode {}, {} "
+            "slice direction{}, {} samples each at most{}\n",
+            mesh.source, mesh.triangle_count(), mesh.tiling.tile.width(), mesh.tiling.tile.height(),
+            material.Describe(), a.mode, options.incident.size(),
+            options.incident.size() == 1 ? "" : "s", options.samples,
+            ranks.size > 1 ? fmt::format(", across {} MPI ranks", ranks.size) : std::string());
+    }
+    std::unique_ptr<ms::cli::ProgressBar> bar;
+    // The run's choices and warnings as they are made, above the bar; rank 0's.
+    if (ranks.root()) {
+        options.note = [&bar](const std::string& line) {
+            if (bar) {
+                bar->Message("bsdfgen: " + line);
+            } else {
+                std::cerr << "bsdfgen: " << line << "\n";
+            }
+        };
+    }
+    // Progress: directions done of those to do, and the one in progress.
+    std::size_t todo_count = options.incident.size(), done_count = 0;
+    if (!a.quiet && ranks.root()) {
+        bar = std::make_unique<ms::cli::ProgressBar>("bsdfgen", 1.0);
+        if (ranks.size == 1) {
+            options.progress = [&](const bs::Progress& p) {
+                const double within = double(p.samples) / double(p.samples_max);
+                const double done = (double(done_count) + within) / double(todo_count);
+                bar->Update(std::min(done, 1.0),
+                            p.wave ? fmt::format("slice {}/{}, wave optics", p.slice + 1, p.slices)
+                                   : fmt::format("slice {}/{}, {:.2e} samples, rel. err {:.1e}",
+                                                 p.slice + 1, p.slices, double(p.samples),
+                                                 p.relative_error));
+            };
+        }
+    }
+    bs::SimulationRun run(mesh, material, options);
+    if (a.output.empty()) {
+        bs::BsdfTable table = run.ComputeAll();
+        if (bar) bar->Finish();
+        ReportTable(a, table, exports, export_options);
+        return;
+    }
+
+    // Every direction is written as it finishes into OUTPUT.partial, which
+    // becomes the result when the last one is in.
+    const bs::BsdfTable& header = run.header();
+    std::unique_ptr<bs::BsdfFolderWriter> writer;
+    std::vector<std::size_t> todo;
+    if (ranks.root()) {
+        const bool resuming = a.resume && std::filesystem::exists(partial);
+        if (a.resume && !resuming) {
+            options.note(
+                fmt::format("resume: no interrupted run at {}; computing everything", partial));
+        }
+        writer = std::make_unique<bs::BsdfFolderWriter>(partial, header, bs::RunSettings(options),
+                                                        shard, resuming);
+        todo = writer->Missing();
+        std::size_t held = 0;
+        for (std::size_t k = 0; k < header.incident.size(); ++k) held += shard.Holds(k) ? 1 : 0;
+        if (resuming) {
+            options.note(fmt::format(
+                "resume: {} of {} incident directions already in {}; computing the other {}",
+                held - todo.size(), held, partial, todo.size()));
+        }
+        if (sharded) {
+            options.note(fmt::format("shard {}/{}: {} of the run's {} incident directions",
+                                     shard.index + 1, shard.count, held, header.incident.size()));
+        }
+    }
+#ifdef MICROSCATTER_HAVE_MPI
+    if (ranks.size > 1) {
+        // Every rank learns the list (rank 0 read the disk).
+        std::uint64_t n = todo.size();
+        MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+        todo.resize(n);
+        std::vector<std::uint64_t> list(todo.begin(), todo.end());
+        MPI_Bcast(list.data(), int(n), MPI_UINT64_T, 0, MPI_COMM_WORLD);
+        todo.assign(list.begin(), list.end());
+    }
+#endif
+    todo_count = std::max<std::size_t>(1, todo.size());
+    double busy_seconds = 0.0;
+    const auto compute_start = std::chrono::steady_clock::now();
+    bsdfgen::ComputeDirections(
+        ranks, run, todo,
+        [&](std::size_t i, std::vector<bs::Slice>& slices, int rank, double seconds) {
+            writer->Write(i, slices);
+            ++done_count;
+            busy_seconds += seconds;
+            // Throughput over the whole run so far, all ranks together.
+            const double elapsed = Seconds(compute_start);
+            const double left = elapsed / double(done_count) * double(todo.size() - done_count);
+            const auto& d = header.incident[i];
+            const std::string line = fmt::format(
+                "direction {}/{} (theta {} phi {}{}) {:.1f} s{}; {:.2f} directions/min, {} left",
+                done_count, todo.size(), d.theta_deg, d.phi_deg, d.from_below ? " below" : "",
+                seconds, ranks.size > 1 ? fmt::format(" on rank {}", rank) : std::string(),
+                60.0 * double(done_count) / elapsed, Duration(left));
+            if (bar) {
+                bar->Update(double(done_count) / double(todo_count), line);
+            } else if (!a.quiet) {
+                std::cerr << "bsdfgen: " << line << "\n";
+            }
+        });
+    if (!ranks.root()) return;
+    if (bar) bar->Finish();
+
+    // The closing notes from every direction's record, then the result.
+    const bs::BsdfFolderManifest manifest = bs::ReadBsdfFolderManifest(partial);
+    bs::BsdfTable summary = header;
+    for (const std::size_t k : manifest.present) {
+        for (bs::Slice& slice : bs::ReadBsdfSummary(bs::BsdfFolderSliceFile(partial, k)).slices) {
+            summary.slices.push_back(std::move(slice));
+        }
+    }
+    run.Finish(summary);
+    writer->Complete(summary.metadata.notes);
+    const bs::Layout layout =
+        sharded ? bs::Layout::kFolder : bs::ResolveLayout(layout_asked, header);
+    if (layout_asked == bs::Layout::kAuto && layout == bs::Layout::kFolder && !sharded) {
+        options.note(fmt::format(
+            "layout: a folder (the bins take {:.3g} GiB, more than a file is written from memory)",
+            double(header.incident.size() * header.wavelengths_nm.size()) *
+                double(header.grid.bin_count()) * 16.0 / double(1u << 30)));
+    }
+    bs::PublishBsdfFolder(partial, a.output, layout);
+    std::cerr << fmt::format(
+        "bsdfgen: wrote {} ({} {} slices, {:.1f} s{})\n", a.output,
+        sharded ? fmt::format("shard {}/{},", shard.index + 1, shard.count)
+                : std::string(bs::LayoutName(layout)) + ",",
+        summary.slices.size(), Seconds(start),
+        ranks.size > 1 ? fmt::format(", {:.1f} s of work over {} ranks", busy_seconds, ranks.size)
+                       : std::string());
+    if (sharded || (layout == bs::Layout::kFolder && exports.empty() && a.pictures.empty())) {
+        if (a.json) {
+            ms::cli::PrintJson(TableJson(summary));
+        } else {
+            PrintSliceTable(summary);
+        }
+        return;
+    }
+    ReportTable(a, bs::ReadBsdfFile(a.output), exports, export_options);
+}
+
+// bsdfgen merge: the shards of one run into its whole result.
+void RunMerge(const std::vector<std::string>& parts, const std::string& output,
+              const std::string& layout_name) {
+    const bs::Layout layout_asked = bs::ParseLayout(layout_name);
+    if (!std::filesystem::is_directory(output)) ms::CheckOutputPath(output);
+    const std::string partial = output + ".partial";
+    std::error_code ec;
+    if (std::filesystem::exists(partial, ec)) {
+        throw ms::InvalidArgument(
+            fmt::format("{} exists (an interrupted run or merge): remove it first", partial));
+    }
+    bs::BsdfTable summary;
+    try {
+        summary = bs::MergeBsdfShards(parts, partial);
+    } catch (...) {
+        if (bs::IsBsdfFolder(partial)) std::filesystem::remove_all(partial, ec);
+        throw;
+    }
+    const bs::Layout layout = bs::ResolveLayout(layout_asked, summary);
+    bs::PublishBsdfFolder(partial, output, layout);
+    std::cerr << fmt::format("bsdfgen: wrote {} ({}, {} slices from {} shards)\n", output,
+                             bs::LayoutName(layout), summary.slices.size(), parts.size());
 }
 
 std::size_t NearestIncident(const bs::BsdfTable& table, double theta, double phi, bool below) {
@@ -621,7 +815,23 @@ std::size_t NearestIncident(const bs::BsdfTable& table, double theta, double phi
 
 }  // namespace
 
+namespace {
+int RunTool(int argc, char** argv, const bsdfgen::Ranks& ranks);
+}  // namespace
+
 int main(int argc, char** argv) {
+    // Under mpirun every rank runs this program with the same arguments.
+    const bsdfgen::Ranks ranks = bsdfgen::InitRanks(argc, argv);
+    const int status = RunTool(argc, argv, ranks);
+    bsdfgen::FinalizeRanks();
+    return status;
+}
+
+namespace {
+
+int RunTool(int argc, char** argv, const bsdfgen::Ranks& ranks) {
+    // Rank 0 speaks for the job: the others' messages would repeat it.
+    if (!ranks.root()) std::cerr.rdbuf(nullptr);
     CLI::App app{
         "bsdfgen: tabulated BSDF of an explicit microgeometry (thesis C5): the first bounce by "
         "scalar diffraction (WS/WM) or geometric optics (GS/GM), multiple scattering by path "
@@ -679,6 +889,19 @@ int main(int argc, char** argv) {
         "RGL, MERL), what its loader sees");
     info->add_option("file", info_path, "BSDF file, or a file bsdfgen export wrote")->required();
     info->add_flag("--json", info_json, "machine-readable output");
+    bool info_digest = false;
+    info->add_flag("--digest", info_digest,
+                   "also read every bin and print the result's digest (the same digest: the same "
+                   "result bit for bit, e.g. a distributed or resumed run against one process)");
+
+    std::vector<std::string> merge_parts;
+    std::string merge_output, merge_layout = "auto";
+    auto* merge = app.add_subcommand(
+        "merge", "Join the shards of one run (bsdfgen run --shard K/N) into its whole table");
+    merge->add_option("parts", merge_parts, "the shards' folders")->required();
+    merge->add_option("-o,--output", merge_output, "the whole table")->required();
+    merge->add_option("--layout", merge_layout, "file, folder or auto (as for run)")
+        ->capture_default_str();
 
     std::string demo_dir = "out/demo/bsdfgen";
     double demo_samples = 1e6;
@@ -706,7 +929,12 @@ int main(int argc, char** argv) {
 
     return ms::cli::Run(app, argc, argv, [&] {
         if (run->parsed()) {
-            RunSimulation(run_args, command_line);
+            RunSimulation(run_args, command_line, ranks);
+        } else if (ranks.size > 1) {
+            throw ms::InvalidArgument(
+                "under mpirun only 'bsdfgen run' runs; start the other commands as one process");
+        } else if (merge->parsed()) {
+            RunMerge(merge_parts, merge_output, merge_layout);
         } else if (slice->parsed()) {
             ms::CheckOutputPath(slice_out);
             const bs::BsdfTable summary = bs::ReadBsdfSummary(slice_path);
@@ -774,8 +1002,35 @@ int main(int argc, char** argv) {
         } else if (exporter->parsed()) {
             bsdfgen::RunExport(export_args);
         } else if (info->parsed()) {
-            if (!info_json && bsdfgen::InfoOnExportedFile(info_path)) return;
+            const bool folder = bs::IsBsdfFolder(info_path);
+            if (!folder && !info_json && bsdfgen::InfoOnExportedFile(info_path)) return;
+            if (folder) {
+                const bs::BsdfFolderManifest m = bs::ReadBsdfFolderManifest(info_path);
+                if (!m.complete || !m.shard.whole()) {
+                    std::size_t held = 0;
+                    for (std::size_t k = 0; k < m.header.incident.size(); ++k) {
+                        held += m.shard.Holds(k) ? 1 : 0;
+                    }
+                    std::cout << fmt::format(
+                        "{}: {}{}: {} of its {} incident directions computed ({} in the whole "
+                        "run)\n",
+                        info_path, m.shard.whole() ? "a run" : "shard ",
+                        m.shard.whole() ? std::string()
+                                        : fmt::format("{}/{}", m.shard.index + 1, m.shard.count),
+                        m.present.size(), held, m.header.incident.size());
+                    if (!m.complete) {
+                        std::cout << "unfinished: run its command again with --resume\n";
+                        return;
+                    }
+                    std::cout << "complete: join it with the other shards (bsdfgen merge)\n";
+                    return;
+                }
+            }
             const bs::BsdfTable table = bs::ReadBsdfSummary(info_path);
+            if (info_digest) {
+                std::cout << fmt::format("result digest: {}\n",
+                                         bs::ResultDigest(bs::ReadBsdfFile(info_path)));
+            }
             if (info_json) {
                 ms::cli::PrintJson(TableJson(table));
             } else {
@@ -824,3 +1079,5 @@ int main(int argc, char** argv) {
         }
     });
 }
+
+}  // namespace

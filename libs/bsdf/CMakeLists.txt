@@ -6,6 +6,7 @@ set(bsdf_sources
     material.cpp
     table.cpp
     file.cpp
+    folder.cpp
     tabulated.cpp
     pictures.cpp
     simulate.cpp

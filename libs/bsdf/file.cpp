@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "file_internal.h"
+#include "microscatter/bsdf/folder.h"
 #include "microscatter/core/error.h"
 #include "microscatter/core/files.h"
 #include "table_internal.h"
@@ -119,7 +121,12 @@ json SliceToJson(const Slice& s, std::size_t incident_index, std::size_t wavelen
                   {"coherent_transmitted", s.wave.coherent_transmitted},
                   {"masked_wave", s.wave.masked_wave},
                   {"masked_geometric", s.wave.masked_geometric},
-                  {"lost", s.wave.lost()}}}};
+                  {"lost", s.wave.lost()},
+                  {"geometric_direct", s.wave.geometric_direct},
+                  {"noise", s.wave.noise},
+                  {"evaluations", s.wave.evaluations},
+                  {"rays", s.wave.rays},
+                  {"seconds", s.wave.seconds}}}};
 }
 
 // Compact JSON; bytes that are not UTF-8 (a command line can hold any) become
@@ -324,6 +331,14 @@ void SliceFromJson(const std::string& path, const std::string& part_name, const 
         slice.wave.coherent_transmitted = r.Get<double>(wave, "wave", "coherent_transmitted");
         slice.wave.masked_wave = r.Get<double>(wave, "wave", "masked_wave");
         slice.wave.masked_geometric = r.Get<double>(wave, "wave", "masked_geometric");
+        // Files before distributed runs do not record the stage's cost.
+        for (const auto& [name, member] :
+             {std::pair{"geometric_direct", &WaveTerms::geometric_direct},
+              std::pair{"noise", &WaveTerms::noise},
+              std::pair{"evaluations", &WaveTerms::evaluations},
+              std::pair{"rays", &WaveTerms::rays}, std::pair{"seconds", &WaveTerms::seconds}}) {
+            if (wave.contains(name)) slice.wave.*member = r.Get<double>(wave, "wave", name);
+        }
     }
 }
 
@@ -569,12 +584,27 @@ void WriteBsdfFile(const std::string& path, const BsdfTable& table) {
     out.Commit();
 }
 
-BsdfTable ReadBsdfFile(const std::string& path) { return ReadTable(path, true); }
+std::string detail::TableJsonText(const BsdfTable& table) {
+    json j = TableToJson(table);
+    j["slices"] = table.incident.size() * table.wavelengths_nm.size();  // slices or not
+    return Dump(j);
+}
 
-BsdfTable ReadBsdfSummary(const std::string& path) { return ReadTable(path, false); }
+BsdfTable detail::TableFromJsonText(const std::string& path, const std::string& text) {
+    return TableFromJson(path, text);
+}
+
+BsdfTable ReadBsdfFile(const std::string& path) {
+    return IsBsdfFolder(path) ? detail::ReadFolderTable(path, true) : ReadTable(path, true);
+}
+
+BsdfTable ReadBsdfSummary(const std::string& path) {
+    return IsBsdfFolder(path) ? detail::ReadFolderTable(path, false) : ReadTable(path, false);
+}
 
 Slice ReadBsdfSlice(const std::string& path, std::size_t incident_index,
                     std::size_t wavelength_index) {
+    if (IsBsdfFolder(path)) return detail::ReadFolderSlice(path, incident_index, wavelength_index);
     BsdfReader reader(path);
     const BsdfTable& table = reader.table();
     if (incident_index >= table.incident.size() ||

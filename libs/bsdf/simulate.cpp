@@ -268,75 +268,89 @@ WaveStage PlanWaveOptics(const detail::TraceScene& scene, const Material& materi
     return stage;
 }
 
-void AddWaveOptics(const WaveStage& stage, const SimulationOptions& options, BsdfTable& table,
-                   Notes& notes) {
+// The wave-optics first bounce of incident direction i into its slices (one
+// per wavelength), which hold the paths' result in WM.
+void AddWaveOptics(const WaveStage& stage, const SimulationOptions& options,
+                   const BsdfTable& header, std::size_t i, std::vector<Slice>& slices) {
     const detail::WaveSolver& solver = *stage.solver;
-    const detail::WavePlan& plan = stage.plan;
-    const std::size_t n_lambda = table.wavelengths_nm.size();
+    const std::size_t n_lambda = header.wavelengths_nm.size();
     const bool ws = options.mode == Mode::kWS;
+    const std::uint64_t key = MsMix64(options.seed ^ MsMix64(0x7A5E0F11ull + i));
+    const detail::WaveSlice w =
+        solver.Compute(stage.plan, header.incident[i], header.wavelengths_nm, header.grid, key,
+                       [&](double fraction) {
+                           if (!options.progress) return;
+                           Progress p;
+                           p.slice = i;
+                           p.slices = header.incident.size();
+                           p.samples = std::uint64_t(fraction * 1e6);
+                           p.samples_max = 1000000;
+                           p.wave = true;
+                           options.progress(p);
+                       });
+    const std::size_t bins = header.grid.bin_count();
+    for (std::size_t l = 0; l < n_lambda; ++l) {
+        Slice& slice = slices[l];
+        const double geometric_direct =
+            slice.energy.reflected_direct + slice.energy.transmitted_direct;
+        if (ws) {
+            slice = Slice{};
+            slice.indirect.assign(bins, 0.0f);
+            slice.standard_error.assign(bins, 0.0f);
+            slice.samples = w.evaluations;
+        }
+        slice.incident = header.incident[i];
+        slice.wavelength_nm = header.wavelengths_nm[l];
+        slice.direct.assign(bins, 0.0f);
+        for (std::size_t b = 0; b < bins; ++b) {
+            slice.direct[b] = static_cast<float>(w.f[l][b]);
+            const double se_go = double(slice.standard_error[b]);
+            slice.standard_error[b] = static_cast<float>(
+                std::sqrt(se_go * se_go + w.standard_error[l][b] * w.standard_error[l][b]));
+        }
+        slice.coherent.resize(bins);
+        for (std::size_t b = 0; b < bins; ++b) {
+            slice.coherent[b] = static_cast<float>(w.coherent[l][b]);
+        }
+        slice.wave.coherent_reflected = w.coherent_reflected[l];
+        slice.wave.coherent_transmitted = w.coherent_transmitted[l];
+        slice.wave.masked_wave = w.masked_wave[l];
+        slice.wave.masked_geometric = w.masked_geometric[l];
+        slice.wave.geometric_direct = ws ? 0.0 : geometric_direct;
+        slice.wave.noise = w.noise[l];
+        slice.wave.evaluations = double(w.evaluations);
+        slice.wave.rays = double(w.rays);
+        slice.wave.seconds = w.seconds;
+        slice.energy.reflected_direct = w.reflected[l];
+        slice.energy.transmitted_direct = w.transmitted[l];
+        slice.energy_standard_error.reflected_direct = 0.0;
+        slice.energy_standard_error.transmitted_direct = 0.0;
+        if (ws) {
+            slice.energy.not_traced = std::max(0.0, 1.0 - w.reflected[l] - w.transmitted[l]);
+        }
+        slice.rays += w.rays;
+        slice.seconds += w.seconds;
+        const double dssf = slice.energy.dssf();
+        slice.normalisation_factor =
+            options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
+    }
+}
+
+// The wave stage's closing notes, from every slice's record of it.
+void WaveOpticsSummary(const detail::WavePlan& plan, const BsdfTable& table, bool ws,
+                       Notes& notes) {
     double worst_gain = 0.0, worst_noise = 0.0, worst_lost = 0.0, worst_seconds = 0.0;
     double worst_evaluations = 0.0, worst_rays = 0.0;
-    for (std::size_t i = 0; i < table.incident.size(); ++i) {
-        const std::uint64_t key = MsMix64(options.seed ^ MsMix64(0x7A5E0F11ull + i));
-        const detail::WaveSlice w = solver.Compute(plan, table.incident[i], table.wavelengths_nm,
-                                                   table.grid, key, [&](double fraction) {
-                                                       if (!options.progress) return;
-                                                       Progress p;
-                                                       p.slice = i;
-                                                       p.slices = table.incident.size();
-                                                       p.samples = std::uint64_t(fraction * 1e6);
-                                                       p.samples_max = 1000000;
-                                                       p.wave = true;
-                                                       options.progress(p);
-                                                   });
-        worst_seconds = std::max(worst_seconds, w.seconds);
-        worst_evaluations = std::max(worst_evaluations, double(w.evaluations));
-        worst_rays = std::max(worst_rays, double(w.rays));
-        for (std::size_t l = 0; l < n_lambda; ++l) {
-            worst_noise = std::max(worst_noise, w.noise[l]);
-            Slice& slice = table.At(i, l);
-            const std::size_t bins = table.grid.bin_count();
-            const double geometric_direct =
-                slice.energy.reflected_direct + slice.energy.transmitted_direct;
-            if (ws) {
-                slice = Slice{};
-                slice.indirect.assign(bins, 0.0f);
-                slice.standard_error.assign(bins, 0.0f);
-                slice.samples = w.evaluations;
-            }
-            slice.incident = table.incident[i];
-            slice.wavelength_nm = table.wavelengths_nm[l];
-            slice.direct.assign(bins, 0.0f);
-            for (std::size_t b = 0; b < bins; ++b) {
-                slice.direct[b] = static_cast<float>(w.f[l][b]);
-                const double se_go = double(slice.standard_error[b]);
-                slice.standard_error[b] = static_cast<float>(
-                    std::sqrt(se_go * se_go + w.standard_error[l][b] * w.standard_error[l][b]));
-            }
-            slice.coherent.resize(bins);
-            for (std::size_t b = 0; b < bins; ++b) {
-                slice.coherent[b] = static_cast<float>(w.coherent[l][b]);
-            }
-            slice.wave.coherent_reflected = w.coherent_reflected[l];
-            slice.wave.coherent_transmitted = w.coherent_transmitted[l];
-            slice.wave.masked_wave = w.masked_wave[l];
-            slice.wave.masked_geometric = w.masked_geometric[l];
-            worst_lost = std::max(worst_lost, std::abs(slice.wave.lost()));
-            slice.energy.reflected_direct = w.reflected[l];
-            slice.energy.transmitted_direct = w.transmitted[l];
-            slice.energy_standard_error.reflected_direct = 0.0;
-            slice.energy_standard_error.transmitted_direct = 0.0;
-            if (ws) {
-                slice.energy.not_traced = std::max(0.0, 1.0 - w.reflected[l] - w.transmitted[l]);
-            } else {
-                worst_gain = std::max(
-                    worst_gain, std::abs(w.reflected[l] + w.transmitted[l] - geometric_direct));
-            }
-            slice.rays += w.rays;
-            slice.seconds += w.seconds;
-            const double dssf = slice.energy.dssf();
-            slice.normalisation_factor =
-                options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
+    for (const Slice& slice : table.slices) {
+        worst_seconds = std::max(worst_seconds, slice.wave.seconds);
+        worst_evaluations = std::max(worst_evaluations, slice.wave.evaluations);
+        worst_rays = std::max(worst_rays, slice.wave.rays);
+        worst_noise = std::max(worst_noise, slice.wave.noise);
+        worst_lost = std::max(worst_lost, std::abs(slice.wave.lost()));
+        if (!ws) {
+            worst_gain = std::max(worst_gain, std::abs(slice.energy.reflected_direct +
+                                                       slice.energy.transmitted_direct -
+                                                       slice.wave.geometric_direct));
         }
     }
     notes.push_back(fmt::format(
@@ -540,31 +554,43 @@ void ValidateGeometry(const microgeom::Mesh& mesh, const SimulationOptions& opti
     }
 }
 
-BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
-                   const SimulationOptions& options) {
-    ValidateOptions(options);
-    ValidateGeometry(mesh, options);
-    if (options.mode != Mode::kAuto) return detail::SimulateChecked(mesh, material, options);
-    // The cheapest adequate mode (analyze.h), its reasons first in the notes.
-    const ModelAnalysis analysis = detail::AnalyzeChecked(mesh, material, options, true);
-    SimulationOptions resolved = options;
-    resolved.mode = analysis.recommended;
-    std::string head = fmt::format("mode: auto chose {}", ModeName(analysis.recommended));
-    for (const std::string& r : analysis.reasons) head += "\nmode: " + r;
-    if (options.note) {
-        for (std::size_t b = 0, e; b <= head.size(); b = e + 1) {
-            e = std::min(head.find('\n', b), head.size());
-            options.note(head.substr(b, e - b));
-        }
-    }
-    BsdfTable t = detail::SimulateChecked(mesh, material, resolved);
-    t.metadata.notes = head + (t.metadata.notes.empty() ? "" : "\n") + t.metadata.notes;
-    return t;
-}
+// The state of one run between its incident directions (SimulationRun).
+struct SimulationRun::State {
+    // One trace group: the wavelengths one set of paths stands for (all of
+    // them for a mirror, conductor or wavelength-independent dielectric;
+    // one each for a dispersive dielectric, whose paths differ by λ).
+    struct Group {
+        std::vector<std::size_t> lambdas;  // slices (wavelength indices) it fills
+        float eta_outside = 1.0f, eta_inside = 1.0f;
+        int n_weights = 0;
+        std::vector<float> fresnel;
+    };
 
-BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& material,
-                                  const SimulationOptions& options) {
-    const bool wave_mode = options.mode == Mode::kWS || options.mode == Mode::kWM;
+    State(const microgeom::Mesh& mesh, const Material& material_in,
+          const SimulationOptions& options_in)
+        : material(material_in), options(options_in), notes(options.note) {
+        Prepare(mesh);
+    }
+    void Prepare(const microgeom::Mesh& mesh);
+    std::vector<Slice> Compute(std::size_t i);
+
+    Material material;
+    SimulationOptions options;  // mode resolved
+    Notes notes;
+    BsdfTable header;
+    Boundary boundary = Boundary::kPeriodic;
+    bool wave_mode = false;
+    detail::TraceScene scene;
+    std::unique_ptr<detail::TraceBackend> backend;
+    int grid = 0;
+    std::uint64_t per_pass = 0, max_passes = 0;
+    WaveStage wave;
+    std::vector<Group> groups;
+    std::vector<MsPathOutcome> outcomes;
+};
+
+void SimulationRun::State::Prepare(const microgeom::Mesh& mesh) {
+    wave_mode = options.mode == Mode::kWS || options.mode == Mode::kWM;
     if (wave_mode && material.kind() != MaterialKind::kDielectric) {
         for (const auto& d : options.incident) {
             if (d.from_below) {
@@ -574,13 +600,12 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
             }
         }
     }
-    const Boundary boundary =
+    boundary =
         options.boundary.value_or(mesh.tiling.periodic ? Boundary::kPeriodic : Boundary::kOpen);
 
-    BsdfTable table;
+    BsdfTable& table = header;
     table.grid = options.grid;
     table.incident = options.incident;
-    Notes notes(options.note);
     const bool achromatic_material = material.wavelength_independent();
     if (!options.wavelengths_nm.empty()) {
         table.wavelengths_nm = options.wavelengths_nm;
@@ -617,12 +642,11 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
                            "omits it: the wave-optics modes (WS/WM) are the model for it"
                          : "; geometric optics is the model for it"));
     }
-    const detail::TraceScene scene = detail::MakeTraceScene(mesh, boundary, options.crease_deg);
+    scene = detail::MakeTraceScene(mesh, boundary, options.crease_deg);
     const BackendChoice choice = ChooseBackend(options);
-    std::unique_ptr<detail::TraceBackend> backend =
-        choice.kind == BackendKind::kOpenCl
-            ? detail::MakeOpenClBackend(scene, options.opencl_device)
-            : detail::MakeEmbreeBackend(scene, options.threads);
+    backend = choice.kind == BackendKind::kOpenCl
+                  ? detail::MakeOpenClBackend(scene, options.opencl_device)
+                  : detail::MakeEmbreeBackend(scene, options.threads);
     notes.push_back(fmt::format("backend: {} [{}]", choice.reason, backend->device()));
     notes.push_back(options.crease_deg > 0.0
                         ? fmt::format("normals: smooth across edges within {} deg, sharp beyond "
@@ -634,10 +658,9 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
                                 : boundary == Boundary::kPeriodic
                                     ? " (the patch tiles)"
                                     : " (the patch does not say it tiles)"));
-    const int grid = PassGrid(options.samples);
-    const std::uint64_t per_pass = std::uint64_t(grid) * std::uint64_t(grid);
-    const std::uint64_t max_passes =
-        std::max<std::uint64_t>(1, (options.samples + per_pass / 2) / per_pass);
+    grid = PassGrid(options.samples);
+    per_pass = std::uint64_t(grid) * std::uint64_t(grid);
+    max_passes = std::max<std::uint64_t>(1, (options.samples + per_pass / 2) / per_pass);
     if (max_passes * per_pass != options.samples) {
         notes.push_back(fmt::format(
             "samples: {} per slice requested, {} passes of {}x{} stratified samples = {}",
@@ -646,7 +669,6 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
 
     // Where wave optics is known to fail here, and how its first bounce
     // will be integrated (or that it cannot be): said before the work.
-    WaveStage wave;
     if (wave_mode) {
         for (const std::string& w :
              detail::AnalyzeChecked(mesh, material, options, false).warnings) {
@@ -674,19 +696,6 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
     meta.max_depth = options.max_depth;
     meta.normalisation = options.normalisation;
 
-    table.slices.resize(table.incident.size() * n_lambda);
-    const std::size_t bins = table.grid.bin_count();
-
-    // One trace group: the wavelengths one set of paths stands for (all of
-    // them for a mirror, conductor or wavelength-independent dielectric;
-    // one each for a dispersive dielectric, whose paths differ by λ).
-    struct Group {
-        std::vector<std::size_t> lambdas;  // slices (wavelength indices) it fills
-        float eta_outside = 1.0f, eta_inside = 1.0f;
-        int n_weights = 0;
-        std::vector<float> fresnel;
-    };
-    std::vector<Group> groups;
     std::vector<std::size_t> all(n_lambda);
     std::iota(all.begin(), all.end(), 0);
     switch (material.kind()) {
@@ -743,90 +752,141 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
             n_lambda));
     }
 
-    std::vector<MsPathOutcome> outcomes(options.mode == Mode::kWS ? 0 : per_pass);
-    const std::size_t total_slices = table.incident.size() * groups.size();
-    std::size_t slice_counter = 0;
-    for (std::size_t i = 0; i < table.incident.size() && options.mode != Mode::kWS; ++i) {
-        const Direction wi = table.incident[i].ToDirection();
-        for (const Group& g : groups) {
-            MsSliceParams p{};
-            // The key depends on the incident direction only, so the
-            // wavelengths of a dispersive dielectric share their random
-            // numbers (their noise is correlated, and colours stay smooth).
-            p.key = MsMix64(options.seed ^ MsMix64(0x5DEECE66Dull + i));
-            for (int a = 0; a < 3; ++a) {
-                p.box_min[a] = scene.box_min[a];
-                p.box_max[a] = scene.box_max[a];
-            }
-            p.wi[0] = static_cast<float>(wi.x);
-            p.wi[1] = static_cast<float>(wi.y);
-            p.wi[2] = static_cast<float>(wi.z);
-            std::memcpy(p.footprint, scene.footprint, sizeof p.footprint);
-            p.eta_outside = g.eta_outside;
-            p.eta_inside = g.eta_inside;
-            p.mirror_reflectance = static_cast<float>(material.mirror_reflectance());
-            p.eps = scene.eps;
-            p.smooth = scene.smooth ? 1 : 0;
-            p.material = material.kind() == MaterialKind::kDielectric  ? MS_MATERIAL_DIELECTRIC
-                         : material.kind() == MaterialKind::kConductor ? MS_MATERIAL_CONDUCTOR
-                                                                       : MS_MATERIAL_MIRROR;
-            p.periodic = scene.periodic ? 1 : 0;
-            p.max_depth = options.max_depth;
-            p.max_wraps = options.max_wraps;
-            p.single_bounce = options.mode == Mode::kGS ? 1 : 0;  // WM: all bounces
-            p.res_w = table.grid.width;
-            p.res_h = table.grid.height;
-            p.grid = grid;
-            p.n_weights = g.n_weights;
-            p.fresnel_size = g.fresnel.empty() ? 0 : kFresnelTableSize;
+    meta.notes = notes.Joined();
+    outcomes.resize(options.mode == Mode::kWS ? 0 : per_pass);
+}
 
-            const std::size_t channels = g.n_weights == 0 ? 1 : std::size_t(g.n_weights);
-            std::vector<Accumulator> acc(channels, Accumulator(bins));
-            std::vector<float> weights(per_pass * std::size_t(g.n_weights));
-            std::uint64_t rays = 0;
-            const auto start = Clock::now();
-            Slice probe;
-            for (std::uint64_t pass = 0; pass < max_passes; ++pass) {
-                p.pass = static_cast<ms_u32>(pass);
-                rays += backend->TracePass(p, g.fresnel, outcomes.data(), weights.data());
-                Accumulate(outcomes.data(), weights.data(), per_pass, std::size_t(g.n_weights),
-                           table.grid.bins_per_hemisphere(), table.incident[i].from_below, acc);
-                const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-                double worst = 0.0;
-                const bool check_error = options.target_error > 0.0 && pass >= 1;
-                if (check_error || options.progress) {
-                    for (const auto& a : acc) {
-                        FillSlice(a, table.grid, probe);
-                        worst =
-                            std::max({worst, probe.relative_error_dssf, probe.relative_error_peak});
-                    }
-                }
-                if (options.progress) {
-                    options.progress(Progress{slice_counter, total_slices, acc[0].samples,
-                                              max_passes * per_pass, worst, seconds});
-                }
-                if (check_error && worst <= options.target_error) break;
-                if (options.time_budget_s > 0.0 && seconds >= options.time_budget_s) break;
-            }
+std::vector<Slice> SimulationRun::State::Compute(std::size_t i) {
+    const std::size_t bins = header.grid.bin_count();
+    std::vector<Slice> slices(header.wavelengths_nm.size());
+    const Direction wi = header.incident[i].ToDirection();
+    for (std::size_t gi = 0; gi < groups.size() && options.mode != Mode::kWS; ++gi) {
+        const Group& g = groups[gi];
+        MsSliceParams p{};
+        // The key depends on the incident direction only, so the
+        // wavelengths of a dispersive dielectric share their random
+        // numbers (their noise is correlated, and colours stay smooth).
+        p.key = MsMix64(options.seed ^ MsMix64(0x5DEECE66Dull + i));
+        for (int a = 0; a < 3; ++a) {
+            p.box_min[a] = scene.box_min[a];
+            p.box_max[a] = scene.box_max[a];
+        }
+        p.wi[0] = static_cast<float>(wi.x);
+        p.wi[1] = static_cast<float>(wi.y);
+        p.wi[2] = static_cast<float>(wi.z);
+        std::memcpy(p.footprint, scene.footprint, sizeof p.footprint);
+        p.eta_outside = g.eta_outside;
+        p.eta_inside = g.eta_inside;
+        p.mirror_reflectance = static_cast<float>(material.mirror_reflectance());
+        p.eps = scene.eps;
+        p.smooth = scene.smooth ? 1 : 0;
+        p.material = material.kind() == MaterialKind::kDielectric  ? MS_MATERIAL_DIELECTRIC
+                     : material.kind() == MaterialKind::kConductor ? MS_MATERIAL_CONDUCTOR
+                                                                   : MS_MATERIAL_MIRROR;
+        p.periodic = scene.periodic ? 1 : 0;
+        p.max_depth = options.max_depth;
+        p.max_wraps = options.max_wraps;
+        p.single_bounce = options.mode == Mode::kGS ? 1 : 0;  // WM: all bounces
+        p.res_w = header.grid.width;
+        p.res_h = header.grid.height;
+        p.grid = grid;
+        p.n_weights = g.n_weights;
+        p.fresnel_size = g.fresnel.empty() ? 0 : kFresnelTableSize;
+
+        const std::size_t channels = g.n_weights == 0 ? 1 : std::size_t(g.n_weights);
+        std::vector<Accumulator> acc(channels, Accumulator(bins));
+        std::vector<float> weights(per_pass * std::size_t(g.n_weights));
+        std::uint64_t rays = 0;
+        const auto start = Clock::now();
+        Slice probe;
+        for (std::uint64_t pass = 0; pass < max_passes; ++pass) {
+            p.pass = static_cast<ms_u32>(pass);
+            rays += backend->TracePass(p, g.fresnel, outcomes.data(), weights.data());
+            Accumulate(outcomes.data(), weights.data(), per_pass, std::size_t(g.n_weights),
+                       header.grid.bins_per_hemisphere(), header.incident[i].from_below, acc);
             const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-            for (std::size_t k = 0; k < g.lambdas.size(); ++k) {
-                const std::size_t l = g.lambdas[k];
-                Slice& slice = table.At(i, l);
-                FillSlice(acc[std::min(k, channels - 1)], table.grid, slice);
-                slice.incident = table.incident[i];
-                slice.wavelength_nm = table.wavelengths_nm[l];
-                slice.rays = rays;
-                slice.seconds = seconds;
-                const double dssf = slice.energy.dssf();
-                slice.normalisation_factor =
-                    options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
+            double worst = 0.0;
+            const bool check_error = options.target_error > 0.0 && pass >= 1;
+            if (check_error || options.progress) {
+                for (const auto& a : acc) {
+                    FillSlice(a, header.grid, probe);
+                    worst = std::max({worst, probe.relative_error_dssf, probe.relative_error_peak});
+                }
             }
-            ++slice_counter;
+            if (options.progress) {
+                options.progress(Progress{i * groups.size() + gi,
+                                          header.incident.size() * groups.size(), acc[0].samples,
+                                          max_passes * per_pass, worst, seconds});
+            }
+            if (check_error && worst <= options.target_error) break;
+            if (options.time_budget_s > 0.0 && seconds >= options.time_budget_s) break;
+        }
+        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        for (std::size_t k = 0; k < g.lambdas.size(); ++k) {
+            const std::size_t l = g.lambdas[k];
+            Slice& slice = slices[l];
+            FillSlice(acc[std::min(k, channels - 1)], header.grid, slice);
+            slice.incident = header.incident[i];
+            slice.wavelength_nm = header.wavelengths_nm[l];
+            slice.rays = rays;
+            slice.seconds = seconds;
+            const double dssf = slice.energy.dssf();
+            slice.normalisation_factor =
+                options.normalisation == Normalisation::kDssf && dssf > 0.0 ? 1.0 / dssf : 1.0;
         }
     }
+    if (wave_mode) AddWaveOptics(wave, options, header, i, slices);
+    return slices;
+}
 
-    if (wave_mode) AddWaveOptics(wave, options, table, notes);
+SimulationRun::SimulationRun(const microgeom::Mesh& mesh, const Material& material,
+                             const SimulationOptions& options) {
+    ValidateOptions(options);
+    ValidateGeometry(mesh, options);
+    if (options.mode != Mode::kAuto) {
+        state_ = std::make_unique<State>(mesh, material, options);
+        return;
+    }
+    // The cheapest adequate mode (analyze.h), its reasons first in the notes.
+    const ModelAnalysis analysis = detail::AnalyzeChecked(mesh, material, options, true);
+    SimulationOptions resolved = options;
+    resolved.mode = analysis.recommended;
+    std::string head = fmt::format("mode: auto chose {}", ModeName(analysis.recommended));
+    for (const std::string& r : analysis.reasons) head += "\nmode: " + r;
+    if (options.note) {
+        for (std::size_t b = 0, e; b <= head.size(); b = e + 1) {
+            e = std::min(head.find('\n', b), head.size());
+            options.note(head.substr(b, e - b));
+        }
+    }
+    state_ = std::make_unique<State>(mesh, material, resolved);
+    std::string& notes = state_->header.metadata.notes;
+    notes = head + (notes.empty() ? "" : "\n") + notes;
+}
 
+SimulationRun::SimulationRun(const microgeom::Mesh& mesh, const Material& material,
+                             const SimulationOptions& options, Checked)
+    : state_(std::make_unique<State>(mesh, material, options)) {}
+
+SimulationRun::~SimulationRun() = default;
+
+const BsdfTable& SimulationRun::header() const { return state_->header; }
+
+std::vector<Slice> SimulationRun::Compute(std::size_t incident_index) {
+    if (incident_index >= state_->header.incident.size()) {
+        throw InvalidArgument(fmt::format("incident direction {}: the run has {}", incident_index,
+                                          state_->header.incident.size()));
+    }
+    return state_->Compute(incident_index);
+}
+
+void SimulationRun::Finish(BsdfTable& table) const {
+    const SimulationOptions& options = state_->options;
+    const Boundary boundary = state_->boundary;
+    Notes notes(options.note);
+    if (state_->wave_mode) {
+        WaveOpticsSummary(state_->wave.plan, table, options.mode == Mode::kWS, notes);
+    }
     // Warnings the user should see: where the method's assumptions fail.
     double worst_missed = 0.0, worst_depth = 0.0, worst_side = 0.0;
     for (const Slice& s : table.slices) {
@@ -852,8 +912,54 @@ BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& m
             "result describes this finite patch, not a surface tiled with it",
             worst_side));
     }
-    meta.notes = notes.Joined();
+    const std::string closing = notes.Joined();
+    if (!closing.empty()) {
+        table.metadata.notes += (table.metadata.notes.empty() ? "" : "\n") + closing;
+    }
+}
+
+BsdfTable SimulationRun::ComputeAll() {
+    BsdfTable table = header();
+    table.slices.reserve(table.incident.size() * table.wavelengths_nm.size());
+    for (std::size_t i = 0; i < table.incident.size(); ++i) {
+        for (Slice& slice : state_->Compute(i)) table.slices.push_back(std::move(slice));
+    }
+    Finish(table);
     return table;
+}
+
+std::vector<RunSetting> RunSettings(const SimulationOptions& options) {
+    const WaveOptions& w = options.wave;
+    return {
+        {"--samples", fmt::format("{}", options.samples)},
+        {"--target-error", fmt::format("{}", options.target_error)},
+        {"--time-budget", fmt::format("{}", options.time_budget_s)},
+        {"--seed", fmt::format("{}", options.seed)},
+        {"--max-depth", fmt::format("{}", options.max_depth)},
+        {"--crease", fmt::format("{}", options.crease_deg)},
+        {"max wraps", fmt::format("{}", options.max_wraps)},
+        {"--boundary",
+         options.boundary ? std::string(BoundaryName(*options.boundary)) : std::string("auto")},
+        {"--normalise", std::string(NormalisationName(options.normalisation))},
+        {"--backend", std::string(BackendName(ChooseBackend(options).kind))},
+        {"--device", options.opencl_device},
+        {"--coherence-sigma-um", fmt::format("{}", w.coherence_sigma_um)},
+        {"--integrator", std::string(WaveIntegratorName(w.integrator))},
+        {"--subsamples", fmt::format("{}", w.direction_subsamples)},
+        {"--share-visibility", w.share_visibility ? "on" : "off"},
+        {"wave target error", fmt::format("{}", w.target_error)},
+        {"wave time budget", fmt::format("{}", w.time_budget_s)},
+    };
+}
+
+BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
+                   const SimulationOptions& options) {
+    return SimulationRun(mesh, material, options).ComputeAll();
+}
+
+BsdfTable detail::SimulateChecked(const microgeom::Mesh& mesh, const Material& material,
+                                  const SimulationOptions& options) {
+    return SimulationRun(mesh, material, options, SimulationRun::Checked{}).ComputeAll();
 }
 
 }  // namespace microscatter::bsdf

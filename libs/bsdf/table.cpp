@@ -168,4 +168,79 @@ void ValidateTable(const BsdfTable& table, bool with_bins) {
 
 void BsdfTable::Validate() const { detail::ValidateTable(*this, true); }
 
+namespace {
+
+// FNV-1a 64 over bytes as fed.
+class Fnv1a {
+  public:
+    void Bytes(const void* data, std::size_t size) {
+        const auto* p = static_cast<const unsigned char*>(data);
+        for (std::size_t k = 0; k < size; ++k) {
+            hash_ ^= p[k];
+            hash_ *= 1099511628211ull;
+        }
+    }
+    template <typename T>
+    void Value(const T& value) {
+        Bytes(&value, sizeof value);
+    }
+    template <typename T>
+    void Values(const std::vector<T>& values) {
+        Value(values.size());
+        Bytes(values.data(), values.size() * sizeof(T));
+    }
+    void Text(const std::string& text) {
+        Value(text.size());
+        Bytes(text.data(), text.size());
+    }
+    std::uint64_t hash() const { return hash_; }
+
+  private:
+    std::uint64_t hash_ = 14695981039346656037ull;
+};
+
+void FeedEnergy(Fnv1a& h, const EnergyTerms& e) {
+    for (const EnergyTermField& term : kEnergyTermFields) h.Value(e.*term.member);
+}
+
+}  // namespace
+
+std::string ResultDigest(const BsdfTable& table) {
+    Fnv1a h;
+    const BsdfMetadata& m = table.metadata;
+    h.Text(m.geometry_hash);
+    h.Text(m.material);
+    h.Value(int(m.mode));
+    h.Value(int(m.boundary));
+    h.Value(m.seed);
+    h.Value(m.max_depth);
+    h.Value(int(m.normalisation));
+    h.Value(table.grid.width);
+    h.Value(table.grid.height);
+    h.Values(table.wavelengths_nm);
+    h.Value(table.incident.size());
+    for (const IncidentDirection& d : table.incident) {
+        h.Value(d.theta_deg);
+        h.Value(d.phi_deg);
+        h.Value(d.from_below);
+    }
+    h.Value(table.slices.size());
+    for (const Slice& s : table.slices) {
+        h.Values(s.direct);
+        h.Values(s.indirect);
+        h.Values(s.standard_error);
+        h.Values(s.coherent);
+        FeedEnergy(h, s.energy);
+        FeedEnergy(h, s.energy_standard_error);
+        for (const double v :
+             {s.wave.coherent_reflected, s.wave.coherent_transmitted, s.wave.masked_wave,
+              s.wave.masked_geometric, s.wave.geometric_direct, s.wave.noise, s.relative_error_dssf,
+              s.relative_error_peak, s.normalisation_factor}) {
+            h.Value(v);
+        }
+        h.Value(s.samples);
+    }
+    return fmt::format("{:016x}", h.hash());
+}
+
 }  // namespace microscatter::bsdf

@@ -24,3 +24,14 @@ microscatter_add_test(NAME bsdf_wave_limit SOURCES wave_limit_test.cpp DEPS micr
 microscatter_add_test(NAME bsdf_analyze SOURCES analyze_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 microscatter_add_test(NAME bsdf_wave_orders SOURCES wave_orders_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
 microscatter_add_test(NAME bsdf_rgl SOURCES rgl_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
+microscatter_add_test(NAME bsdf_folder SOURCES folder_test.cpp DEPS microscatter::bsdf microscatter::microgeom LABELS unit)
+add_test(NAME bsdfgen_large
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bsdfgen_large_test.sh $<TARGET_FILE:bsdfgen_app>
+            ${CMAKE_CURRENT_BINARY_DIR}/bsdfgen_large_test)
+set_tests_properties(bsdfgen_large PROPERTIES LABELS unit TIMEOUT 300)
+if(MICROSCATTER_ENABLE_MPI)
+  add_test(NAME bsdfgen_mpi
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bsdfgen_large_test.sh $<TARGET_FILE:bsdfgen_app>
+              ${CMAKE_CURRENT_BINARY_DIR}/bsdfgen_mpi_test ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(bsdfgen_mpi PROPERTIES LABELS mpi TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

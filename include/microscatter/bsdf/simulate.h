@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -89,6 +90,12 @@ struct SimulationOptions {
     std::string command_line;  // recorded in the metadata
 };
 
+namespace detail {
+// Simulate for options and mesh already checked (simulate_internal.h).
+BsdfTable SimulateChecked(const microgeom::Mesh& mesh, const Material& material,
+                          const SimulationOptions& options);
+}  // namespace detail
+
 // InvalidArgument naming the option for any bad value (θi ≥ 90°, resolution
 // 0, samples 0, negative error or budget, conflicting boundary).
 void ValidateOptions(const SimulationOptions& options);
@@ -104,6 +111,57 @@ void ValidateGeometry(const microgeom::Mesh& mesh, const SimulationOptions& opti
 // paths' indirect term (C5 Eq 19). RuntimeFailure if the backend fails.
 BsdfTable Simulate(const microgeom::Mesh& mesh, const Material& material,
                    const SimulationOptions& options);
+
+// One run computed an incident direction at a time, in any order and in any
+// process: what distributed, sharded and resumed runs are built on (Simulate
+// is its loop over every direction). The random numbers of a direction are
+// keyed by the seed and its index alone, and nothing carries over from one
+// direction to the next, so its slices are the same bits whichever process
+// computes them, in whatever order (except under --time-budget, which stops
+// by the clock).
+class SimulationRun {
+  public:
+    // Everything Simulate does before the work: validates (InvalidArgument),
+    // resolves Mode::kAuto, builds the scene and backend and plans the wave
+    // optics, saying its choices through options.note.
+    SimulationRun(const microgeom::Mesh& mesh, const Material& material,
+                  const SimulationOptions& options);
+    ~SimulationRun();
+    SimulationRun(const SimulationRun&) = delete;
+    SimulationRun& operator=(const SimulationRun&) = delete;
+
+    // The table without slices: the metadata (with the notes said so far),
+    // grid, wavelengths and incident directions.
+    const BsdfTable& header() const;
+    // The slices of incident direction `incident_index`, one per wavelength in
+    // the table's order. One call at a time; options.progress is called from
+    // the calling thread.
+    std::vector<Slice> Compute(std::size_t incident_index);
+    // The notes that sum up the slices (the wave optics' measured cost, flux
+    // lost to holes, depth or the sides), said through options.note and
+    // appended to table.metadata.notes. `table` is the header with every
+    // slice, computed here or elsewhere; the bins may be left out (only the
+    // energy and wave terms are read).
+    void Finish(BsdfTable& table) const;
+    // Every direction in order, then Finish: Simulate's result.
+    BsdfTable ComputeAll();
+
+  private:
+    friend BsdfTable detail::SimulateChecked(const microgeom::Mesh&, const Material&,
+                                             const SimulationOptions&);
+    struct Checked {};
+    // For options and mesh already validated, options.mode not kAuto.
+    SimulationRun(const microgeom::Mesh& mesh, const Material& material,
+                  const SimulationOptions& options, Checked);
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+// The options a run's result depends on beyond its table's header (geometry,
+// material, mode, grid, wavelengths, incident directions), named as
+// bsdfgen's options: what a resumed run and merged shards must share
+// (folder.h). Not the threads, progress or output.
+std::vector<RunSetting> RunSettings(const SimulationOptions& options);
 
 // The backend kAuto resolves to here, and why (one line).
 struct BackendChoice {

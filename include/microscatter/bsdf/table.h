@@ -81,6 +81,18 @@ struct WaveTerms {
     // C5 Eq 20's f_lost integrated over the slice: the masked diffracted
     // light the model omits (negative: the model double counts that much).
     double lost() const { return masked_wave - masked_geometric; }
+    // The first bounce's energy by geometric optics (the path tracer's direct
+    // terms before the wave result replaced them; 0 in WS, which traces none).
+    double geometric_direct = 0.0;
+    // Monte Carlo integrator: the energy of its noise floor as a fraction of
+    // the incident flux (removed only in expectation); 0 when exact.
+    double noise = 0.0;
+    // The wave stage's cost for the slice's incident direction (all its
+    // wavelengths together): phase evaluations (or samples), visibility rays
+    // and seconds.
+    double evaluations = 0.0;
+    double rays = 0.0;
+    double seconds = 0.0;
 };
 
 struct Slice {
@@ -159,5 +171,21 @@ class BsdfTable {
     // table is well formed.
     void Validate() const;
 };
+
+// One setting a run's result depends on, named as the tool's option
+// ("--samples", "100000"): what resumed runs and merged shards must share.
+struct RunSetting {
+    std::string name;
+    std::string value;
+};
+
+// What a run computed, as 16 hex digits (FNV-1a 64): the grid, wavelengths,
+// incident directions, geometry hash, material, mode and seed, and every
+// slice's bins, energy and wave terms and sample counts; not what varies from
+// one run of the same computation to the next (timings, date, command line,
+// backend device, notes). Two tables with the same digest hold the same
+// result bit for bit: how distributed, sharded and resumed runs are checked
+// against a one-process run.
+std::string ResultDigest(const BsdfTable& table);
 
 }  // namespace microscatter::bsdf
