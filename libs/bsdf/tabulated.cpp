@@ -10,8 +10,13 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <list>
+#include <mutex>
+#include <unordered_map>
 #include <utility>
 
+#include "microscatter/bsdf/file.h"
+#include "microscatter/bsdf/folder.h"
 #include "microscatter/core/error.h"
 
 namespace microscatter::bsdf {
@@ -147,6 +152,71 @@ double TentShareInDisk(double cx, double cy, double dx, double dy) {
 
 }  // namespace
 
+// A lazily opened folder's slices: read on first use, least recently used
+// dropped beyond the byte limit.
+class TabulatedBsdf::SliceCache {
+  public:
+    SliceCache(std::string path, std::size_t limit_bytes, std::size_t n_wavelengths)
+        : path_(std::move(path)), limit_(limit_bytes), n_wavelengths_(n_wavelengths) {}
+
+    std::shared_ptr<const SliceData> Get(const TabulatedBsdf& owner, std::size_t slice) {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            const auto it = entries_.find(slice);
+            if (it != entries_.end()) {
+                lru_.splice(lru_.begin(), lru_, it->second.position);
+                return it->second.data;
+            }
+        }
+        // Read outside the lock: other threads go on meanwhile (two threads
+        // wanting the same slice may both read it; one copy is kept).
+        const std::size_t k = slice / n_wavelengths_, w = slice % n_wavelengths_;
+        std::shared_ptr<const SliceData> data =
+            owner.MakeSliceData(ReadBsdfSlice(BsdfFolderSliceFile(path_, k), 0, w));
+        const std::size_t bytes = Bytes(*data);
+        std::lock_guard<std::mutex> lock(mutex_);
+        const auto it = entries_.find(slice);
+        if (it != entries_.end()) return it->second.data;
+        ++loaded_;
+        lru_.push_front(slice);
+        entries_[slice] = Entry{data, lru_.begin(), bytes};
+        bytes_ += bytes;
+        while (bytes_ > limit_ && lru_.size() > 1) {
+            const auto last = entries_.find(lru_.back());
+            bytes_ -= last->second.bytes;
+            entries_.erase(last);
+            lru_.pop_back();
+        }
+        return data;
+    }
+    std::size_t loaded() const {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return loaded_;
+    }
+
+  private:
+    static std::size_t Bytes(const SliceData& d) {
+        const Slice& s = d.slice;
+        return sizeof(SliceData) +
+               (s.direct.size() + s.indirect.size() + s.standard_error.size() + s.coherent.size()) *
+                   sizeof(float) +
+               d.cdf.size() * sizeof(double);
+    }
+    struct Entry {
+        std::shared_ptr<const SliceData> data;
+        std::list<std::size_t>::iterator position;
+        std::size_t bytes = 0;
+    };
+    std::string path_;
+    std::size_t limit_;
+    std::size_t n_wavelengths_;
+    mutable std::mutex mutex_;
+    std::list<std::size_t> lru_;  // most recent first
+    std::unordered_map<std::size_t, Entry> entries_;
+    std::size_t bytes_ = 0;
+    std::size_t loaded_ = 0;
+};
+
 TabulatedBsdf::TabulatedBsdf(BsdfTable table, bool apply_normalisation)
     : table_(std::move(table)), apply_normalisation_(apply_normalisation) {
     try {
@@ -154,6 +224,59 @@ TabulatedBsdf::TabulatedBsdf(BsdfTable table, bool apply_normalisation)
     } catch (const DataError& e) {
         throw InvalidArgument(fmt::format("TabulatedBsdf: {}", e.what()));
     }
+    Prepare();
+    // The bins move to slices_; the table keeps every slice's terms.
+    slices_.reserve(table_.slices.size());
+    for (Slice& slice : table_.slices) {
+        Slice bins;
+        bins.direct.swap(slice.direct);
+        bins.indirect.swap(slice.indirect);
+        bins.standard_error.swap(slice.standard_error);
+        bins.coherent.swap(slice.coherent);
+        slices_.push_back(MakeSliceData(std::move(bins)));
+    }
+}
+
+TabulatedBsdf::TabulatedBsdf(BsdfTable summary, bool apply_normalisation,
+                             std::shared_ptr<SliceCache> cache)
+    : table_(std::move(summary)),
+      apply_normalisation_(apply_normalisation),
+      cache_(std::move(cache)) {
+    Prepare();
+}
+
+TabulatedBsdf TabulatedBsdf::Open(const std::string& path, std::size_t cache_bytes,
+                                  bool apply_normalisation) {
+    if (!IsBsdfFolder(path)) return TabulatedBsdf(ReadBsdfFile(path), apply_normalisation);
+    BsdfTable summary = ReadBsdfSummary(path);
+    auto cache = std::make_shared<SliceCache>(path, cache_bytes, summary.wavelengths_nm.size());
+    return TabulatedBsdf(std::move(summary), apply_normalisation, std::move(cache));
+}
+
+std::size_t TabulatedBsdf::slices_loaded() const { return cache_ ? cache_->loaded() : 0; }
+
+std::shared_ptr<const TabulatedBsdf::SliceData> TabulatedBsdf::Data(std::size_t slice) const {
+    return cache_ ? cache_->Get(*this, slice) : slices_[slice];
+}
+
+std::shared_ptr<const TabulatedBsdf::SliceData> TabulatedBsdf::MakeSliceData(Slice slice) const {
+    auto data = std::make_shared<SliceData>();
+    data->slice = std::move(slice);
+    std::vector<double>& cdf = data->cdf;
+    const std::size_t per_hemisphere = table_.grid.bins_per_hemisphere();
+    cdf.resize(table_.grid.bin_count() + 1);
+    cdf[0] = 0.0;
+    double accepted = 0.0;
+    for (std::size_t b = 0; b < table_.grid.bin_count(); ++b) {
+        const double e = BinEnergy(*data, b);
+        cdf[b + 1] = cdf[b] + e;
+        accepted += e * tent_in_disk_[b % per_hemisphere];
+    }
+    if (cdf.back() > 0.0) data->acceptance = accepted / cdf.back();
+    return data;
+}
+
+void TabulatedBsdf::Prepare() {
     const int width = table_.grid.width;
     const int height = table_.grid.height;
 
@@ -178,23 +301,6 @@ TabulatedBsdf::TabulatedBsdf(BsdfTable table, bool apply_normalisation)
             }
             tent_in_disk_[static_cast<std::size_t>(j) * width + i] = share;
         }
-    }
-
-    // Sampling tables.
-    bin_cdf_.resize(table_.slices.size());
-    acceptance_.assign(table_.slices.size(), 0.0);
-    const std::size_t per_hemisphere = table_.grid.bins_per_hemisphere();
-    for (std::size_t s = 0; s < table_.slices.size(); ++s) {
-        std::vector<double>& cdf = bin_cdf_[s];
-        cdf.resize(table_.grid.bin_count() + 1);
-        cdf[0] = 0.0;
-        double accepted = 0.0;
-        for (std::size_t b = 0; b < table_.grid.bin_count(); ++b) {
-            const double e = BinEnergy(s, b);
-            cdf[b + 1] = cdf[b] + e;
-            accepted += e * tent_in_disk_[b % per_hemisphere];
-        }
-        if (cdf.back() > 0.0) acceptance_[s] = accepted / cdf.back();
     }
 
     // Incident layouts per side.
@@ -267,11 +373,11 @@ TabulatedBsdf::TabulatedBsdf(BsdfTable table, bool apply_normalisation)
     }
 }
 
-double TabulatedBsdf::BinEnergy(std::size_t slice, std::size_t bin) const {
+double TabulatedBsdf::BinEnergy(const SliceData& data, std::size_t bin) const {
     // Energy ∝ value · (projected solid angle 4/(WH), the same for every bin);
     // a bin whose tent misses the disk contributes to no direction.
     if (tent_in_disk_[bin % table_.grid.bins_per_hemisphere()] <= 0.0) return 0.0;
-    return std::max(0.0, table_.slices[slice].Value(bin));
+    return std::max(0.0, data.slice.Value(bin));
 }
 
 TabulatedBsdf::IncidentWeights TabulatedBsdf::InterpolateIncident(const Direction& wi) const {
@@ -343,9 +449,9 @@ TabulatedBsdf::IncidentWeights TabulatedBsdf::NearestIncident(const Direction& w
 // Bilinear over the bin centres of wo's hemisphere (z = 0 counts as upper, as
 // in OutgoingGrid::Bin), with zero beyond the outermost centres: the sum of
 // value × tent basis function of each bin, which is what Sample draws from.
-double TabulatedBsdf::InterpolateSlice(std::size_t slice_index, const Direction& wo,
+double TabulatedBsdf::InterpolateSlice(const SliceData& data, const Direction& wo,
                                        bool energies) const {
-    const Slice& slice = table_.slices[slice_index];
+    const Slice& slice = data.slice;
     const int width = table_.grid.width;
     const int height = table_.grid.height;
     const std::size_t offset = wo.z < 0.0 ? table_.grid.bins_per_hemisphere() : 0;
@@ -360,7 +466,7 @@ double TabulatedBsdf::InterpolateSlice(std::size_t slice_index, const Direction&
     auto at = [&](int i, int j) -> double {
         if (i < 0 || j < 0 || i >= width || j >= height) return 0.0;
         const std::size_t bin = offset + static_cast<std::size_t>(j) * width + i;
-        return energies ? BinEnergy(slice_index, bin) : slice.Value(bin);
+        return energies ? BinEnergy(data, bin) : slice.Value(bin);
     };
     return (1.0 - tv) * ((1.0 - tu) * at(i0, j0) + tu * at(i0 + 1, j0)) +
            tv * ((1.0 - tu) * at(i0, j0 + 1) + tu * at(i0 + 1, j0 + 1));
@@ -396,7 +502,7 @@ double TabulatedBsdf::Eval(const Direction& wi, const Direction& wo, double wave
             const double scale =
                 apply_normalisation_ ? table_.slices[slice].normalisation_factor : 1.0;
             f += term.weight * (end == 0 ? 1.0 - band.t : band.t) * scale *
-                 InterpolateSlice(slice, wo_table, false);
+                 InterpolateSlice(*Data(slice), wo_table, false);
         }
     }
     return f;
@@ -413,9 +519,11 @@ std::optional<TabulatedBsdf::SampleResult> TabulatedBsdf::Sample(
     double rotate_rad = 0.0;
     const std::size_t slice = NearestSlice(wi, wavelength_nm, &rotate_rad);
     if (slice >= table_.slices.size()) return std::nullopt;
-    const std::vector<double>& cdf = bin_cdf_[slice];
+    const std::shared_ptr<const SliceData> data = Data(slice);
+    const std::vector<double>& cdf = data->cdf;
     const double total = cdf.back();
-    if (!(total > 0.0) || !(acceptance_[slice] > 0.0)) return std::nullopt;
+    const double acceptance = data->acceptance;
+    if (!(total > 0.0) || !(acceptance > 0.0)) return std::nullopt;
 
     const int width = table_.grid.width;
     const int height = table_.grid.height;
@@ -435,7 +543,7 @@ std::optional<TabulatedBsdf::SampleResult> TabulatedBsdf::Sample(
         std::size_t bin = static_cast<std::size_t>(
             std::upper_bound(cdf.begin() + 1, cdf.end(), v[0] * total) - (cdf.begin() + 1));
         bin = std::min(bin, table_.grid.bin_count() - 1);
-        while (BinEnergy(slice, bin) <= 0.0 && bin > 0) --bin;  // v[0]·total rounded up
+        while (BinEnergy(*data, bin) <= 0.0 && bin > 0) --bin;  // v[0]·total rounded up
         const bool lower = bin >= per_hemisphere;
         const std::size_t pixel = bin % per_hemisphere;
         const int i = static_cast<int>(pixel % static_cast<std::size_t>(width));
@@ -446,8 +554,8 @@ std::optional<TabulatedBsdf::SampleResult> TabulatedBsdf::Sample(
         if (!(r2 < 1.0)) continue;
         const double z = std::sqrt(1.0 - r2);
         const Direction wo_table{x, y, lower ? -z : z};
-        const double pdf = InterpolateSlice(slice, wo_table, true) /
-                           (total * table_.grid.projected_solid_angle() * acceptance_[slice]) * z;
+        const double pdf = InterpolateSlice(*data, wo_table, true) /
+                           (total * table_.grid.projected_solid_angle() * acceptance) * z;
         if (!(pdf > 0.0)) continue;  // on a tent's edge: measure zero
         SampleResult result;
         result.wo = RotateZ(wo_table, -rotate_rad);
@@ -462,13 +570,14 @@ double TabulatedBsdf::Pdf(const Direction& wi, const Direction& wo, double wavel
     double rotate_rad = 0.0;
     const std::size_t slice = NearestSlice(wi, wavelength_nm, &rotate_rad);
     if (slice >= table_.slices.size()) return 0.0;
-    const double total = bin_cdf_[slice].back();
-    if (!(total > 0.0) || !(acceptance_[slice] > 0.0)) return 0.0;
+    const std::shared_ptr<const SliceData> data = Data(slice);
+    const double total = data->cdf.back();
+    if (!(total > 0.0) || !(data->acceptance > 0.0)) return 0.0;
     const Direction d = RotateZ(wo, rotate_rad);
     const double norm = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
     const Direction unit{d.x / norm, d.y / norm, d.z / norm};
-    return InterpolateSlice(slice, unit, true) /
-           (total * table_.grid.projected_solid_angle() * acceptance_[slice]) * std::abs(unit.z);
+    return InterpolateSlice(*data, unit, true) /
+           (total * table_.grid.projected_solid_angle() * data->acceptance) * std::abs(unit.z);
 }
 
 }  // namespace microscatter::bsdf

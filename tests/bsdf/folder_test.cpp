@@ -12,6 +12,7 @@
 
 #include "microscatter/bsdf/file.h"
 #include "microscatter/bsdf/simulate.h"
+#include "microscatter/bsdf/tabulated.h"
 #include "microscatter/core/error.h"
 #include "microscatter/microgeom/procedural.h"
 
@@ -191,6 +192,50 @@ TEST_F(FolderTest, ShardsMergeToTheOneProcessResult) {
     EXPECT_THROW(ParseShard("0/3"), InvalidArgument);
     EXPECT_THROW(ParseShard("4/3"), InvalidArgument);
     EXPECT_THROW(ParseShard("2"), InvalidArgument);
+}
+
+TEST_F(FolderTest, TabulatedBsdfOpensAFolderLazilyWithinItsCache) {
+    Case c;
+    c.options.incident = {IncidentDirection{0.0, 0.0, false}, IncidentDirection{20.0, 0.0, false},
+                          IncidentDirection{40.0, 0.0, false}, IncidentDirection{60.0, 0.0, false}};
+    const BsdfTable table = Simulate(c.mesh, c.material, c.options);
+    const std::string folder = Path("run.bsdf");
+    Fill(folder, c, Shard{}, false, {0, 1, 2, 3});
+    Complete(folder, c, Shard{});
+    const TabulatedBsdf eager(table);
+    const TabulatedBsdf lazy = TabulatedBsdf::Open(folder);
+    EXPECT_EQ(lazy.slices_loaded(), 0u);
+    EXPECT_EQ(eager.slices_loaded(), 0u);
+    const Direction wi = IncidentDirection{30.0, 0.0, false}.ToDirection();  // between 20 and 40
+    for (const Direction wo : {Direction{0.1, 0.2, 0.974679}, Direction{-0.3, 0.0, -0.953939}}) {
+        EXPECT_EQ(lazy.Eval(wi, wo, 500.0), eager.Eval(wi, wo, 500.0));
+        EXPECT_EQ(lazy.Pdf(wi, wo, 650.0), eager.Pdf(wi, wo, 650.0));
+    }
+    const auto sample = lazy.Sample(wi, 450.0, {0.3, 0.6, 0.2});
+    const auto expected = eager.Sample(wi, 450.0, {0.3, 0.6, 0.2});
+    ASSERT_TRUE(sample && expected);
+    EXPECT_EQ(sample->wo.x, expected->wo.x);
+    EXPECT_EQ(sample->pdf, expected->pdf);
+    // Eval at 500 nm reads both wavelengths of directions 1 and 2 (4 slices);
+    // the rest came from the cache.
+    EXPECT_EQ(lazy.slices_loaded(), 4u);
+    // A cache of one slice reads again what it dropped; a roomy one never.
+    const TabulatedBsdf tight = TabulatedBsdf::Open(folder, 1);
+    const TabulatedBsdf roomy = TabulatedBsdf::Open(folder);
+    for (int round = 0; round < 3; ++round) {
+        for (const TabulatedBsdf* t : {&tight, &roomy}) {
+            t->Eval(IncidentDirection{20.0, 0.0, false}.ToDirection(), Direction{0, 0, 1}, 450.0);
+            t->Eval(IncidentDirection{40.0, 0.0, false}.ToDirection(), Direction{0, 0, 1}, 450.0);
+        }
+    }
+    EXPECT_GE(roomy.slices_loaded(), 2u);
+    EXPECT_LE(roomy.slices_loaded(), 4u);
+    EXPECT_GE(tight.slices_loaded(), 3 * roomy.slices_loaded());
+    // Directions 0 and 3 were never read: they may as well be gone.
+    fs::remove(BsdfFolderSliceFile(folder, 0));
+    fs::remove(BsdfFolderSliceFile(folder, 3));
+    EXPECT_GT(lazy.Eval(wi, Direction{0.1, 0.2, 0.974679}, 450.0), 0.0);
+    EXPECT_EQ(lazy.slices_loaded(), 4u);
 }
 
 TEST(LayoutTest, AutoKeepsSmallTablesInOneFile) {

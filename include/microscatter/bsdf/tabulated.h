@@ -5,7 +5,9 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "microscatter/bsdf/table.h"
@@ -18,6 +20,18 @@ class TabulatedBsdf {
     // table's Normalisation); false reads the raw values. InvalidArgument if
     // the table does not Validate.
     explicit TabulatedBsdf(BsdfTable table, bool apply_normalisation = true);
+
+    // A BSDF file or folder (file.h, folder.h). A folder opens lazily: its
+    // slices are read when first used and kept in a cache of at most
+    // cache_bytes (least recently used dropped first; safe from many
+    // threads), so a renderer can use a table of tens of GB in a few hundred
+    // MB. A file is read whole (files hold at most ~1 GiB of bins, see
+    // ResolveLayout). IoError / DataError as the readers.
+    static constexpr std::size_t kDefaultCacheBytes = std::size_t(256) << 20;
+    static TabulatedBsdf Open(const std::string& path, std::size_t cache_bytes = kDefaultCacheBytes,
+                              bool apply_normalisation = true);
+    // Slices read from disk so far (a lazily opened folder; 0 otherwise).
+    std::size_t slices_loaded() const;
 
     // f_s(wi, wo, λ) in 1/sr: bilinear over the outgoing bins of the slices
     // around wi (interpolated between incident directions as described in
@@ -42,6 +56,8 @@ class TabulatedBsdf {
     // Density of Sample per unit solid angle (integrates to 1 over the sphere).
     double Pdf(const Direction& wi, const Direction& wo, double wavelength_nm) const;
 
+    // The table: its slices' terms (energy, normalisation, counts), not
+    // their bins, which the evaluator holds in its own form.
     const BsdfTable& table() const { return table_; }
 
     // How the incident directions of one side (light from above or from
@@ -73,11 +89,23 @@ class TabulatedBsdf {
         int count = 0;
         double rotate_rad = 0.0;  // rotation about z taking wo to the table's frame
     };
+    // A slice with its sampling tables: cumulative bin energies (2·W·H + 1
+    // entries) and the probability that a tent sample lands inside the disk.
+    struct SliceData {
+        Slice slice;
+        std::vector<double> cdf;
+        double acceptance = 0.0;
+    };
+    class SliceCache;
+    TabulatedBsdf(BsdfTable summary, bool apply_normalisation, std::shared_ptr<SliceCache> cache);
+    void Prepare();
+    std::shared_ptr<const SliceData> MakeSliceData(Slice slice) const;
+    std::shared_ptr<const SliceData> Data(std::size_t slice) const;
     IncidentWeights InterpolateIncident(const Direction& wi) const;
     IncidentWeights NearestIncident(const Direction& wi) const;
     // Bilinear interpolation of slice values (raw) or sampling energies at wo.
-    double InterpolateSlice(std::size_t slice, const Direction& wo, bool energies) const;
-    double BinEnergy(std::size_t slice, std::size_t bin) const;
+    double InterpolateSlice(const SliceData& data, const Direction& wo, bool energies) const;
+    double BinEnergy(const SliceData& data, std::size_t bin) const;
     std::size_t NearestSlice(const Direction& wi, double wavelength_nm, double* rotate_rad) const;
 
     BsdfTable table_;
@@ -86,10 +114,9 @@ class TabulatedBsdf {
     // Per pixel of a hemisphere: the fraction of its bilinear basis function
     // (the tent over the 2 × 2 bins around its centre) inside the unit disk.
     std::vector<double> tent_in_disk_;
-    // Per slice: cumulative bin energies for Sample, built in the constructor.
-    std::vector<std::vector<double>> bin_cdf_;  // per slice, 2·W·H + 1 entries
-    // Per slice: the probability that a tent sample lands inside the disk.
-    std::vector<double> acceptance_;
+    // Every slice (built from a table), or none and the cache (opened lazily).
+    std::vector<std::shared_ptr<const SliceData>> slices_;
+    std::shared_ptr<SliceCache> cache_;
 };
 
 }  // namespace microscatter::bsdf
