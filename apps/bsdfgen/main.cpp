@@ -158,14 +158,25 @@ mg::Mesh GenerateFromSpec(const std::string& spec) {
 
 std::string Fraction(double v) { return fmt::format("{:.4f}", v); }
 
-void PrintSliceTable(const bs::BsdfTable& table) {
+// total: the table's slices when `table` holds only the first of them.
+void PrintSliceTable(const bs::BsdfTable& table, std::size_t total = 0) {
+    if (total == 0) total = table.slices.size();
     // The wave-optics modes add their coherent part and C5 Eq 20's f_lost.
     const bool wave = table.metadata.mode == bs::Mode::kWS || table.metadata.mode == bs::Mode::kWM;
     std::cout << fmt::format(
         "{:>7} {:>7} {:>5} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>8} {:>7}{}\n", "theta_i",
         "phi_i", "side", "lambda", "reflected", "transm.", "absorbed", "lost", "rel.err", "samples",
         "Mrays", "seconds", wave ? fmt::format(" {:>9} {:>9}", "coherent", "f_lost") : "");
+    // A thesis-sized table has 180 000 slices: the first rows, then a pointer.
+    constexpr std::size_t kMaxRows = 1000;
+    std::size_t rows = 0;
     for (const bs::Slice& s : table.slices) {
+        if (++rows > kMaxRows) {
+            std::cout << fmt::format(
+                "... {} more slices (bsdfgen info --json FILE lists every one)\n",
+                total - kMaxRows);
+            break;
+        }
         const auto& e = s.energy;
         std::cout << fmt::format(
             "{:>7.2f} {:>7.2f} {:>5} {:>7.1f} {:>9} {:>9} {:>9} {:>9} {:>9.2e} {:>10} {:>8.2f} "
@@ -746,7 +757,7 @@ void RunSimulation(const RunArgs& a, const std::string& command_line,
         }
     }
     run.Finish(summary);
-    writer->Complete(summary.metadata.notes);
+    writer->Complete(summary);
     const bs::Layout layout =
         sharded ? bs::Layout::kFolder : bs::ResolveLayout(layout_asked, header);
     if (layout_asked == bs::Layout::kAuto && layout == bs::Layout::kFolder && !sharded) {
@@ -937,7 +948,10 @@ int RunTool(int argc, char** argv, const bsdfgen::Ranks& ranks) {
             RunMerge(merge_parts, merge_output, merge_layout);
         } else if (slice->parsed()) {
             ms::CheckOutputPath(slice_out);
-            const bs::BsdfTable summary = bs::ReadBsdfSummary(slice_path);
+            // A folder's manifest lists the directions: no other file is read.
+            const bs::BsdfTable summary = bs::IsBsdfFolder(slice_path)
+                                              ? bs::ReadBsdfFolderManifest(slice_path).header
+                                              : bs::ReadBsdfSummary(slice_path);
             const std::size_t i = NearestIncident(summary, slice_theta, slice_phi, slice_below);
             // A table of this incident direction alone, read part by part.
             bs::BsdfTable table;
@@ -1026,7 +1040,21 @@ int RunTool(int argc, char** argv, const bsdfgen::Ranks& ranks) {
                     return;
                 }
             }
-            const bs::BsdfTable table = bs::ReadBsdfSummary(info_path);
+            // A folder: its manifest, and the slices the table below shows
+            // (all of them with --json), not every direction's file.
+            bs::BsdfTable table;
+            if (folder && !info_json) {
+                table = bs::ReadBsdfFolderManifest(info_path).header;
+                for (std::size_t k = 0; k < table.incident.size() && table.slices.size() <= 1000;
+                     ++k) {
+                    for (bs::Slice& s :
+                         bs::ReadBsdfSummary(bs::BsdfFolderSliceFile(info_path, k)).slices) {
+                        table.slices.push_back(std::move(s));
+                    }
+                }
+            } else {
+                table = bs::ReadBsdfSummary(info_path);
+            }
             if (info_digest) {
                 std::cout << fmt::format("result digest: {}\n",
                                          bs::ResultDigest(bs::ReadBsdfFile(info_path)));
@@ -1056,7 +1084,7 @@ int RunTool(int argc, char** argv, const bsdfgen::Ranks& ranks) {
                         begin = end + 1;
                     }
                 }
-                PrintSliceTable(table);
+                PrintSliceTable(table, table.incident.size() * table.wavelengths_nm.size());
             }
         } else if (demo->parsed()) {
             RunArgs a;

@@ -149,7 +149,10 @@ std::string BsdfFolderSliceFile(const std::string& folder, std::size_t incident_
     return (fs::path(folder) / kSliceFolder / fmt::format("{:06d}.exr", incident_index)).string();
 }
 
-BsdfFolderManifest ReadBsdfFolderManifest(const std::string& path) {
+namespace {
+
+// The manifest; `present` filled when scan (a stat per direction).
+BsdfFolderManifest ReadManifest(const std::string& path, bool scan) {
     const std::string file = ManifestPath(path);
     std::ifstream in(file, std::ios::binary);
     if (!in) throw IoError(fmt::format("{}: cannot open for reading", file));
@@ -192,6 +195,22 @@ BsdfFolderManifest ReadBsdfFolderManifest(const std::string& path) {
         throw DataError(
             fmt::format("{}: shard {} of {} is not a shard", file, m.shard.index, m.shard.count));
     }
+    const std::size_t n_slices = m.header.incident.size() * m.header.wavelengths_nm.size();
+    if (root.contains("normalisation_factors")) {
+        const json& f = root["normalisation_factors"];
+        if (!f.is_array() || f.size() != n_slices) {
+            throw DataError(fmt::format(
+                "{}: normalisation_factors must list the {} slices' factors", file, n_slices));
+        }
+        m.normalisation_factors.reserve(n_slices);
+        for (const json& v : f) {
+            if (!v.is_number() || !(v.get<double>() >= 0.0)) {
+                throw DataError(fmt::format("{}: normalisation_factors holds {}", file, v.dump()));
+            }
+            m.normalisation_factors.push_back(v.get<double>());
+        }
+    }
+    if (!scan) return m;
     std::error_code ec;
     for (std::size_t k = 0; k < m.header.incident.size(); ++k) {
         if (m.shard.Holds(k) && fs::is_regular_file(BsdfFolderSliceFile(path, k), ec)) {
@@ -199,6 +218,12 @@ BsdfFolderManifest ReadBsdfFolderManifest(const std::string& path) {
         }
     }
     return m;
+}
+
+}  // namespace
+
+BsdfFolderManifest ReadBsdfFolderManifest(const std::string& path) {
+    return ReadManifest(path, true);
 }
 
 std::vector<std::string> CompareRunSettings(const std::vector<RunSetting>& here,
@@ -275,20 +300,32 @@ void BsdfFolderWriter::Write(std::size_t incident_index, const std::vector<Slice
                   DirectionTable(header_, incident_index, slices));
 }
 
-void BsdfFolderWriter::Complete(const std::string& notes) {
+void BsdfFolderWriter::Complete(const BsdfTable& summary) {
     const std::vector<std::size_t> missing = Missing();
     if (!missing.empty()) {
         throw InvalidArgument(
             fmt::format("{}: {} incident directions are still missing", path_, missing.size()));
     }
-    header_.metadata.notes = notes;
+    header_.metadata.notes = summary.metadata.notes;
+    // Readers that open the folder lazily take the factors from here.
+    factors_.clear();
+    bool all_one = true;
+    for (const Slice& s : summary.slices) all_one = all_one && s.normalisation_factor == 1.0;
+    if (!all_one) {
+        if (summary.slices.size() != header_.incident.size() * header_.wavelengths_nm.size()) {
+            throw InvalidArgument(
+                fmt::format("{}: completing a normalised table needs every slice's factor", path_));
+        }
+        for (const Slice& s : summary.slices) factors_.push_back(s.normalisation_factor);
+    }
     complete_ = true;
     WriteManifest();
 }
 
 void BsdfFolderWriter::WriteManifest() const {
-    WriteTextAtomically(ManifestPath(path_),
-                        ManifestJson(header_, settings_, shard_, complete_).dump(1) + "\n");
+    json manifest = ManifestJson(header_, settings_, shard_, complete_);
+    if (!factors_.empty()) manifest["normalisation_factors"] = factors_;
+    WriteTextAtomically(ManifestPath(path_), manifest.dump(1) + "\n");
 }
 
 std::string_view LayoutName(Layout layout) {
@@ -342,7 +379,7 @@ BsdfTable ReadFolderTable(const std::string& path, bool with_bins) {
 
 Slice ReadFolderSlice(const std::string& path, std::size_t incident_index,
                       std::size_t wavelength_index) {
-    const BsdfFolderManifest m = ReadBsdfFolderManifest(path);
+    const BsdfFolderManifest m = ReadManifest(path, false);
     if (incident_index >= m.header.incident.size() ||
         wavelength_index >= m.header.wavelengths_nm.size()) {
         throw InvalidArgument(fmt::format(
@@ -463,7 +500,7 @@ BsdfTable MergeBsdfShards(const std::vector<std::string>& parts, const std::stri
         "shard's; each shard's own are in its manifest)",
         notes.empty() ? "" : "\n", parts.size());
     summary.metadata.notes = notes;
-    writer.Complete(notes);
+    writer.Complete(summary);
     return summary;
 }
 

@@ -169,7 +169,9 @@ class TabulatedBsdf::SliceCache {
             }
         }
         // Read outside the lock: other threads go on meanwhile (two threads
-        // wanting the same slice may both read it; one copy is kept).
+        // wanting the same slice may both read it; one copy is kept). One
+        // part of the direction's file: reading all its wavelengths at once
+        // was measured 3x slower for random access (docs/benchmarks.md).
         const std::size_t k = slice / n_wavelengths_, w = slice % n_wavelengths_;
         std::shared_ptr<const SliceData> data =
             owner.MakeSliceData(ReadBsdfSlice(BsdfFolderSliceFile(path_, k), 0, w));
@@ -248,7 +250,24 @@ TabulatedBsdf::TabulatedBsdf(BsdfTable summary, bool apply_normalisation,
 TabulatedBsdf TabulatedBsdf::Open(const std::string& path, std::size_t cache_bytes,
                                   bool apply_normalisation) {
     if (!IsBsdfFolder(path)) return TabulatedBsdf(ReadBsdfFile(path), apply_normalisation);
-    BsdfTable summary = ReadBsdfSummary(path);
+    // The manifest alone: the header and the normalisation factors (a slice's
+    // other terms are not needed to evaluate or sample it).
+    BsdfFolderManifest m = ReadBsdfFolderManifest(path);
+    if (!m.complete || !m.shard.whole()) {
+        ReadBsdfSummary(path);  // throws the readers' message (unfinished, or a shard)
+    }
+    BsdfTable summary = std::move(m.header);
+    summary.slices.resize(summary.incident.size() * summary.wavelengths_nm.size());
+    for (std::size_t k = 0; k < summary.incident.size(); ++k) {
+        for (std::size_t w = 0; w < summary.wavelengths_nm.size(); ++w) {
+            Slice& s = summary.At(k, w);
+            s.incident = summary.incident[k];
+            s.wavelength_nm = summary.wavelengths_nm[w];
+            if (!m.normalisation_factors.empty()) {
+                s.normalisation_factor = m.normalisation_factors[summary.SliceIndex(k, w)];
+            }
+        }
+    }
     auto cache = std::make_shared<SliceCache>(path, cache_bytes, summary.wavelengths_nm.size());
     return TabulatedBsdf(std::move(summary), apply_normalisation, std::move(cache));
 }

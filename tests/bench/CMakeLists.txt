@@ -14,3 +14,8 @@ microscatter_add_benchmark(NAME wave_full SOURCES wave_full_benchmark.cpp DEPS m
 microscatter_add_benchmark(NAME dlp SOURCES dlp_benchmark.cpp DEPS microscatter::dlp microscatter::microgeom CGAL::CGAL)
 target_include_directories(bench_dlp PRIVATE ${PROJECT_SOURCE_DIR}/libs/microgeom)
 target_compile_definitions(bench_dlp PRIVATE MICROSCATTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Not a Google Benchmark: opens a large table as a renderer does (scripts/bench_large.sh).
+add_executable(bench_open_table open_table.cpp)
+target_link_libraries(bench_open_table PRIVATE microscatter::bsdf fmt::fmt)
+set_target_properties(bench_open_table PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+microscatter_target_defaults(bench_open_table)

@@ -62,7 +62,7 @@ class FolderTest : public ::testing::Test {
         SimulationRun run(c.mesh, c.material, c.options);
         BsdfFolderWriter writer(path, run.header(), RunSettings(c.options), shard, true);
         ASSERT_TRUE(writer.Missing().empty());
-        writer.Complete(run.header().metadata.notes);
+        writer.Complete(run.header());
     }
     fs::path dir_;
 };
@@ -131,7 +131,7 @@ TEST_F(FolderTest, ResumeComputesWhatIsMissingAndRefusesAnotherRun) {
         EXPECT_EQ(writer.Missing(), (std::vector<std::size_t>{0, 2}));
         EXPECT_FALSE(fs::exists(fs::path(folder) / "incident" / ".000002.tmp123-0.exr"));
         for (std::size_t i : writer.Missing()) writer.Write(i, run.Compute(i));
-        writer.Complete(run.header().metadata.notes);
+        writer.Complete(run.header());
     }
     EXPECT_EQ(ResultDigest(ReadBsdfFile(folder)), reference);
 
@@ -236,6 +236,27 @@ TEST_F(FolderTest, TabulatedBsdfOpensAFolderLazilyWithinItsCache) {
     fs::remove(BsdfFolderSliceFile(folder, 3));
     EXPECT_GT(lazy.Eval(wi, Direction{0.1, 0.2, 0.974679}, 450.0), 0.0);
     EXPECT_EQ(lazy.slices_loaded(), 4u);
+}
+
+TEST_F(FolderTest, LazyOpenTakesTheNormalisationFromTheManifest) {
+    Case c;
+    c.material = Material::Parse("conductor:gold");  // absorbs: the DSSF is below 1
+    c.options.normalisation = Normalisation::kDssf;
+    c.options.incident.resize(2);
+    const BsdfTable table = Simulate(c.mesh, c.material, c.options);
+    ASSERT_NE(table.At(1, 0).normalisation_factor, 1.0);
+    const std::string folder = Path("run.bsdf");
+    SimulationRun run(c.mesh, c.material, c.options);
+    BsdfFolderWriter writer(folder, run.header(), RunSettings(c.options), Shard{}, false);
+    for (std::size_t i : writer.Missing()) writer.Write(i, run.Compute(i));
+    writer.Complete(table);
+    const TabulatedBsdf lazy = TabulatedBsdf::Open(folder);
+    const TabulatedBsdf eager(table);
+    const Direction wi = IncidentDirection{25.0, 0.0, false}.ToDirection();
+    const Direction wo{-0.3, 0.0, 0.953939};  // near the mirror direction
+    EXPECT_GT(eager.Eval(wi, wo, 450.0), 0.0);
+    EXPECT_EQ(lazy.Eval(wi, wo, 450.0), eager.Eval(wi, wo, 450.0));
+    EXPECT_EQ(lazy.table().At(1, 1).normalisation_factor, table.At(1, 1).normalisation_factor);
 }
 
 TEST(LayoutTest, AutoKeepsSmallTablesInOneFile) {

@@ -36,6 +36,9 @@ struct BsdfFolderManifest {
     Shard shard;
     bool complete = false;
     std::vector<std::size_t> present;  // incident directions whose file is there, in order
+    // Complete folders of a normalised table: every slice's factor, in slice
+    // order (empty: all 1), so a reader can open the folder from this file.
+    std::vector<double> normalisation_factors;
 };
 
 // A directory holding a manifest.json.
@@ -66,8 +69,10 @@ class BsdfFolderWriter {
     std::vector<std::size_t> Missing() const;
     // One direction's slices (one per wavelength), atomically.
     void Write(std::size_t incident_index, const std::vector<Slice>& slices) const;
-    // The manifest, now with the run's closing notes, marked complete.
-    void Complete(const std::string& notes);
+    // The manifest, now with the run's closing notes (summary.metadata) and
+    // the slices' normalisation factors (summary.slices, bins not needed),
+    // marked complete. InvalidArgument if a direction is still missing.
+    void Complete(const BsdfTable& summary);
 
   private:
     void WriteManifest() const;
@@ -76,6 +81,7 @@ class BsdfFolderWriter {
     std::vector<RunSetting> settings_;
     Shard shard_;
     bool complete_ = false;
+    std::vector<double> factors_;
 };
 
 enum class Layout { kAuto, kFile, kFolder };

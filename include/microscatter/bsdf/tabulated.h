@@ -57,7 +57,9 @@ class TabulatedBsdf {
     double Pdf(const Direction& wi, const Direction& wo, double wavelength_nm) const;
 
     // The table: its slices' terms (energy, normalisation, counts), not
-    // their bins, which the evaluator holds in its own form.
+    // their bins, which the evaluator holds in its own form. Opened from a
+    // folder, the slices hold their normalisation factor alone (the
+    // manifest's; ReadBsdfSummary reads the rest).
     const BsdfTable& table() const { return table_; }
 
     // How the incident directions of one side (light from above or from
