@@ -48,6 +48,8 @@ if(NOT DEFINED MICROSCATTER_PYTHON_INSTALL_DIR)
   set(MICROSCATTER_PYTHON_INSTALL_DIR ${python_dir} CACHE STRING
       "Where cmake --install puts the microscatter Python package (relative to the prefix)")
 endif()
-install(TARGETS microscatter_python LIBRARY DESTINATION ${MICROSCATTER_PYTHON_INSTALL_DIR}/microscatter)
+install(TARGETS microscatter_python LIBRARY DESTINATION ${MICROSCATTER_PYTHON_INSTALL_DIR}/microscatter
+        COMPONENT python)
 list(TRANSFORM package_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/microscatter/)
-install(FILES ${package_files} DESTINATION ${MICROSCATTER_PYTHON_INSTALL_DIR}/microscatter)
+install(FILES ${package_files} DESTINATION ${MICROSCATTER_PYTHON_INSTALL_DIR}/microscatter
+        COMPONENT python)

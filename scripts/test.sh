@@ -35,8 +35,10 @@ if [ "$asan" -eq 1 ]; then
     log "building with AddressSanitizer + UndefinedBehaviorSanitizer in ${asan_dir}"
     # -g1 (line tables, enough for the sanitizers' stack traces) instead of
     # RelWithDebInfo's -g: measured 25 % less compile time per file here.
+    # No Python module here: an extension under ASan needs the runtime
+    # LD_PRELOADed into the interpreter; the Release pass runs its tests.
     configure_build "$asan_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSCATTER_SANITIZE=ON \
-        -DMICROSCATTER_BUILD_BENCHMARKS=OFF -DMICROSCATTER_WERROR=ON \
+        -DMICROSCATTER_BUILD_BENCHMARKS=OFF -DMICROSCATTER_WERROR=ON -DMICROSCATTER_BUILD_PYTHON=OFF \
         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
     build "$asan_dir"
     log "running the fast tests under the sanitizers"

@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <sstream>
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
 
 #include "arrays.h"
 #include "bindings.h"
@@ -281,6 +284,21 @@ bs::Material MaterialOf(py::handle material) {
     ThrowValue("material", "expected a spec such as 'dielectric:1.5' or a bsdf.Material");
 }
 
+// Embree's set-up turns on flush-to-zero and denormals-are-zero in every
+// thread that traces (DEPS.md pitfall 2), the calling one included; Python
+// code after simulate() must get IEEE arithmetic back, so the calling
+// thread's floating-point mode is restored when the run ends.
+class FloatModeGuard {
+  public:
+#if defined(__SSE2__)
+    FloatModeGuard() : csr_(_mm_getcsr()) {}
+    ~FloatModeGuard() { _mm_setcsr(csr_); }
+
+  private:
+    unsigned csr_;
+#endif
+};
+
 // Bridges the library's callbacks into Python: Ctrl-C (and any exception
 // the Python callback raises) is thrown from the callback, which the library
 // calls from this thread between passes, so the run unwinds cleanly.
@@ -365,6 +383,7 @@ TablePtr Simulate(py::handle geometry, py::handle material, const std::string& m
     bs::BsdfTable table;
     {
         py::gil_scoped_release release;
+        const FloatModeGuard float_mode;
         table = bs::Simulate(*mesh, mat, o);
     }
     return std::make_shared<Table>(std::move(table));

@@ -24,6 +24,8 @@ PYBIND11_MODULE(_microscatter, m) {
         "A failure reported by a backend or dependency (OpenCL, Embree, ...) at its call site.";
     static py::exception<microscatter::DataError> data_error(m, "DataError", PyExc_ValueError);
     data_error.doc() = "Malformed or inconsistent data read from a file or stream.";
+    backend_error.attr("__module__") = "microscatter";  // where users import them from
+    data_error.attr("__module__") = "microscatter";
     py::register_exception_translator([](std::exception_ptr p) {
         try {
             if (p) std::rethrow_exception(p);
