@@ -88,6 +88,9 @@ py::array SliceArray(py::object self, long long incident_index, std::optional<lo
     const auto nl = py::ssize_t(lambdas.size());
     const std::vector<py::ssize_t> shape{2, h, w, nl};
     const bs::Slice& first = table.At(i, lambdas[0]);
+    if (first.direct.empty()) {
+        ThrowValue("slice", "the table was opened with summary=True: it holds no bins");
+    }
     if (term != "value" && lambdas.size() == 1 && !normalised) {
         const std::vector<float>& v = Term(first, term);
         const auto f = py::ssize_t(sizeof(float));

@@ -34,7 +34,7 @@ py::array View(const std::vector<Element>& v, py::handle owner) {
     py::array a(py::dtype::of<T>(), {static_cast<py::ssize_t>(v.size()), py::ssize_t(3)},
                 {py::ssize_t(sizeof(Element)), py::ssize_t(sizeof(T))},
                 reinterpret_cast<const T*>(v.data()), owner);
-    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    a.attr("flags").attr("writeable") = false;
     return a;
 }
 

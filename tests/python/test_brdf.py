@@ -30,14 +30,31 @@ def test_eval_pdf_sample_match_cpp_bit_for_bit(name, reference):
     assert bits_equal(s["weight"], ref[:, 7])
 
 
-def test_convenience_constructors_and_description():
-    r = ms.brdf.ridged(theta_r_deg=15, rho_d=0.3)
-    assert "15" in r.describe()
-    g = ms.brdf.microfacet("ggx", alpha_u=0.2, alpha_v=0.3)
+def test_options_reach_the_model():
+    assert ms.brdf.microfacet("ggx", alpha_u=0.2, alpha_v=0.3, eta=1.4).describe() == (
+        "ggx(alpha_u=0.2, alpha_v=0.3, masking=height-correlated, fresnel=dielectric(eta=1.4))")
+    assert ms.brdf.microfacet("beckmann").describe().startswith("beckmann(")
+    assert ms.brdf.ridged(theta_r_deg=15, alpha_u=0.05, alpha_v=0.07, eta=1.4,
+                          rho_d=0.3).describe() == (
+        "ridged(theta_r_deg=15, alpha_u=0.05, alpha_v=0.07, eta=1.4, rho_d=0.3)")
+    s = ms.brdf.sinusoid(amplitude_um=2.0, wavelength_u_um=100, wavelength_v_um=40,
+                         rho_d=0.1).describe()
+    for part in ["2", "100", "40", "0.1"]:
+        assert part in s, s
     wi = np.array([0.3, 0.1, np.sqrt(1 - 0.1)])
-    assert g.eval(wi, wi).shape == ()
-    assert ms.brdf.sinusoid(amplitude_um=2.0).eval(wi, wi) >= 0.0
+    assert ms.brdf.Model("ggx").eval(wi, wi).shape == ()
     assert set(ms.brdf.model_names()) >= {"ridged", "sinusoid", "beckmann", "ggx"}
+    with pytest.raises(ValueError, match="^distribution: 'phong'"):
+        ms.brdf.microfacet("phong")
+
+
+def test_wavelengths_reach_a_dispersive_model():
+    g = ms.brdf.Model("ggx", ior="bk7")
+    wi = np.tile([0.3, 0.1, np.sqrt(0.9)], (2, 1))
+    wo = np.tile([-0.3, -0.1, np.sqrt(0.9)], (2, 1))
+    f = g.eval(wi, wo, [400.0, 700.0])
+    assert f[0] > f[1]  # BK7's index falls with wavelength, and so does F_r
+    assert f[0] == g.eval(wi[0], wo[0], 400.0) and f[1] == g.eval(wi[0], wo[0], 700.0)
 
 
 def test_ggx_sampling_is_consistent_with_its_pdf():

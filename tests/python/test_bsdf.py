@@ -211,8 +211,9 @@ def test_ctrl_c_stops_the_run_cleanly():
     start = time.perf_counter()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
+        # (the time budget only bounds a broken build's run)
         ms.bsdf.simulate("flat", "mirror:0.5", mode="GS", resolution=16, samples=1e13,
-                         backend="embree")
+                         time_budget_s=20, backend="embree")
     timer.join()
     assert time.perf_counter() - start < 10.0
     # The module still works afterwards.
@@ -227,13 +228,16 @@ def test_save_and_open_round_trip(simulated, tmp_path):
     assert np.array_equal(back.slice(1, term="value"), simulated.slice(1, term="value"))
     summary = ms.bsdf.open(str(path), summary=True)
     assert bits_equal(summary.energy["reflected_direct"], simulated.energy["reflected_direct"])
+    with pytest.raises(ValueError, match="summary=True: it holds no bins"):
+        summary.slice(0)
 
 
 def test_simulate_takes_a_mesh_and_an_incident_list():
     mesh = ms.microgeom.generate("flat", width_um=4, height_um=4)
-    t = ms.bsdf.simulate(mesh, ms.bsdf.Material("mirror:1"), mode="GS", resolution=8,
+    t = ms.bsdf.simulate(mesh, ms.bsdf.Material("mirror:1"), mode="GS", resolution=(8, 4),
                          samples=1e3, incident=[ms.bsdf.IncidentDirection(20, 90)],
                          backend="embree")
+    assert (t.width, t.height) == (8, 4) and t.slice(0).shape == (2, 4, 8, 1)
     assert t.incident[0].phi_deg == 90.0
     assert np.isclose(t.energy["reflected_direct"][0, 0], 1.0)
 

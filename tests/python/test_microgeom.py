@@ -39,12 +39,12 @@ def test_metrics_match_cli_info(cli_mesh, cli_json):
 
 
 def test_mesh_from_numpy_round_trips(tmp_path):
-    vertices = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0.5], [0, 1, 0]], dtype=np.float64)
+    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0.5], [0, 1, 0]], dtype=np.float64)
     faces = np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64)
     mesh = ms.microgeom.Mesh(vertices, faces)
     assert np.array_equal(mesh.vertices, vertices.astype(np.float32))
     assert np.array_equal(mesh.faces, faces)
-    assert mesh.tile_um == (0.0, 0.0, 1.0, 1.0) and not mesh.periodic
+    assert mesh.tile_um == (0.0, 0.0, 2.0, 1.0) and not mesh.periodic
     # The arrays are read-only views of the mesh, which they keep alive.
     v = ms.microgeom.Mesh(vertices, faces).vertices
     assert not v.flags.writeable and not v.flags.owndata
@@ -55,7 +55,10 @@ def test_mesh_from_numpy_round_trips(tmp_path):
     assert np.array_equal(back.vertices, mesh.vertices)
     assert np.array_equal(back.faces, mesh.faces)
     area = ms.microgeom.metrics(mesh)["area_um2"]
-    assert np.isclose(area, 2 * 0.5 * np.sqrt(1.25))
+    # Two triangles of the plane through (0,0,0), (2,0,0), (2,1,0.5), (0,1,0).
+    a = 0.5 * np.linalg.norm(np.cross(vertices[1] - vertices[0], vertices[2] - vertices[0]))
+    b = 0.5 * np.linalg.norm(np.cross(vertices[2] - vertices[0], vertices[3] - vertices[0]))
+    assert np.isclose(area, a + b)
 
 
 def test_heightmap_from_numpy():

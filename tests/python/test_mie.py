@@ -78,13 +78,22 @@ def test_bulk_matches_cli_forward_bit_for_bit(cli_json):
         assert bits_equal(mode.number_mean_um, row["number_mean_um"])
 
 
-def test_kernel_agrees_with_bulk():
+def test_kernel_is_the_quadrature_of_its_matrix():
     wl = np.linspace(450.0, 650.0, 5)
     host = ms.spectral.ior("water")
-    kernel = ms.mie.Kernel("casein", host, wl, 1e-3, 10.0, 801)
-    assert kernel.K_um2.shape == (5, 801)
-    bulk = ms.mie.bulk([ms.mie.Mode("casein", 0.04, 0.1, 0.03)], wl, host=host)
-    assert np.allclose(kernel.mus_prime(0.04, 0.1, 0.03), bulk.mus_prime_per_cm, rtol=1e-4)
+    kernel = ms.mie.Kernel("casein", host, wl, 1e-3, 10.0, 201)
+    assert kernel.K_um2.shape == (5, 201)
+    r = kernel.radii_um
+    assert np.allclose(np.diff(np.log(r)), np.log(1e4) / 200, rtol=1e-12)
+    # C2 Eq 1 in ln r: µ′s = ∫ K N(r) r d ln r, trapezoid, µm⁻¹ = 1e4 cm⁻¹.
+    mode = ms.mie.Mode("casein", 0.04, 0.1, 0.03)
+    weights = np.full(r.size, np.log(1e4) / 200)
+    weights[[0, -1]] /= 2
+    expect = 1e4 * kernel.K_um2 @ (mode.number_density(r) * r * weights)
+    got = kernel.mus_prime(0.04, 0.1, 0.03)
+    assert np.allclose(got, expect, rtol=1e-10, atol=0)
+    bulk = ms.mie.bulk([mode], wl, host=host)
+    assert np.allclose(got, bulk.mus_prime_per_cm, rtol=1e-3)
 
 
 @pytest.fixture(scope="module")

@@ -59,7 +59,11 @@ def test_every_public_function_has_a_docstring(name):
     for attr in module.__all__:
         obj = getattr(module, attr)
         if callable(obj):
-            assert (inspect.getdoc(obj) or "").strip(), f"{name}.{attr}"
+            # pybind11 writes the signature first; the text after it must exist.
+            doc = inspect.getdoc(obj) or ""
+            text = [l for l in doc.splitlines() if l.strip() and not l.startswith(attr + "(")
+                    and not l.startswith("Overloaded function")]
+            assert text, f"{name}.{attr} has no docstring"
 
 
 def test_cmake_install_gives_an_importable_package(tmp_path):

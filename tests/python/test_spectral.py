@@ -60,8 +60,9 @@ def test_ior_models():
     assert water(900.0).real > 1.3
     assert ms.spectral.ior("water", extrapolate=True)(900.0) == water(900.0)
     assert ms.spectral.constant(1.5, 0.1)(123.0) == 1.5 + 0.1j
-    t = ms.spectral.tabulated([400.0, 500.0], [1.4, 1.6])
-    assert np.isclose(t(450.0).real, 1.5)
+    t = ms.spectral.tabulated([400.0, 500.0], [1.4, 1.6], [0.0, 0.2])
+    assert np.isclose(t(450.0), 1.5 + 0.1j)
+    assert ms.spectral.tabulated([400.0, 500.0], [1.4, 1.6]).real_valued
     assert np.isclose(ms.spectral.cauchy(1.5, 0.01)(1000.0 - 300).real, 1.5 + 0.01 / 0.49)
     assert "bk7" in ms.spectral.ior_names()
     with pytest.raises(ValueError, match="unknown-glass"):
