@@ -4,7 +4,7 @@
 # the libraries from C++.
 add_executable(python_reference reference.cpp)
 target_link_libraries(python_reference PRIVATE microscatter::bsdf microscatter::brdf
-                                               microscatter::spectral)
+                                               microscatter::mie microscatter::spectral)
 microscatter_target_defaults(python_reference)
 
 set(python_tests mie bsdf brdf microgeom spectral errors package examples)

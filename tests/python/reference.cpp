@@ -10,6 +10,9 @@
 //                                         -> Rs Rp Ts Tp r_s(re im) r_p(re im)
 //   python_reference xyz FILE.csv         -> X Y Z r g b (D65, CIE 1931)
 //   python_reference bsdf-bench FILE N    seconds of N Eval calls (median of 3)
+//   python_reference mie-kernel P W       seconds (median of 3) of the casein and
+//                                         fat kernels, P radii in [0.005, 5] µm x W
+//                                         wavelengths in [465, 945] nm, in water
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +27,8 @@
 #include "microscatter/bsdf/file.h"
 #include "microscatter/bsdf/tabulated.h"
 #include "microscatter/core/error.h"
+#include "microscatter/mie/distribution.h"
+#include "microscatter/mie/presets.h"
 #include "microscatter/spectral/colour.h"
 #include "microscatter/spectral/fresnel.h"
 #include "microscatter/spectral/spectrum.h"
@@ -122,6 +127,33 @@ void BsdfBench(const std::string& path, long n) {
     std::printf("%.6f %a\n", times[1], sum / 3.0);
 }
 
+// The µ′s spectrum of two modes on fixed kernels, as the benchmark computes
+// it through the binding (mie.Kernel, then mus_prime per mode).
+void MieKernel(int points, int wavelengths) {
+    std::vector<double> wl(static_cast<std::size_t>(wavelengths));
+    for (int i = 0; i < wavelengths; ++i) {
+        wl[std::size_t(i)] = 465.0 + 480.0 * double(i) / double(std::max(1, wavelengths - 1));
+    }
+    auto water = sp::ParseIorSpec("water", {true});
+    const auto casein = microscatter::mie::DefaultIndexForMode("casein");
+    const auto fat = microscatter::mie::DefaultIndexForMode("fat");
+    std::vector<double> times, total(wl.size());
+    for (int rep = 0; rep < 3; ++rep) {
+        const auto start = std::chrono::steady_clock::now();
+        const microscatter::mie::ReducedScatteringKernel kc(*casein, *water, wl, 0.005, 5.0,
+                                                            points);
+        const microscatter::mie::ReducedScatteringKernel kf(*fat, *water, wl, 0.005, 5.0, points);
+        std::vector<double> a(wl.size()), b(wl.size());
+        kc.MusPrime(0.04, 0.1, 0.03, a.data());
+        kf.MusPrime(0.015, 0.5, 0.4, b.data());
+        for (std::size_t i = 0; i < wl.size(); ++i) total[i] = a[i] + b[i];
+        times.push_back(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    std::sort(times.begin(), times.end());
+    std::printf("%.6f %a\n", times[1], total[0]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -135,6 +167,8 @@ int main(int argc, char** argv) {
             Fresnel();
         } else if (command == "xyz" && argc == 3) {
             Xyz(argv[2]);
+        } else if (command == "mie-kernel" && argc == 4) {
+            MieKernel(std::atoi(argv[2]), std::atoi(argv[3]));
         } else if (command == "bsdf-bench" && argc == 4) {
             BsdfBench(argv[2], std::atol(argv[3]));
         } else {
