@@ -6,9 +6,9 @@ option(MICROSCATTER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MICROSCATTER_ENABLE_OPENCL "Build the OpenCL backends" ON)
 option(MICROSCATTER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MICROSCATTER_WERROR "Treat compiler warnings as errors" OFF)
-# Python bindings (python/): on when pybind11 and the interpreter's headers are
-# found. Debian's interpreter is /usr/bin/python3 (a python3 earlier on PATH
-# may lack numpy), so it is the default there.
+# Python bindings (python/): on when pybind11, the interpreter's headers and
+# numpy are found. Debian's interpreter is /usr/bin/python3 (a python3 earlier
+# on PATH may lack numpy), so it is the default there.
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the bindings")
 endif()
@@ -16,6 +16,10 @@ find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.6 CONFIG QUIET)
 if(Python_FOUND AND pybind11_FOUND)
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import numpy"
+                  RESULT_VARIABLE microscatter_numpy_missing OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(Python_FOUND AND pybind11_FOUND AND NOT microscatter_numpy_missing)
   set(microscatter_python_default ON)
 else()
   set(microscatter_python_default OFF)
