@@ -260,3 +260,32 @@ def test_help_reads_like_the_cli():
     for option in ["material", "mode", "resolution", "samples", "target_error", "progress",
                    "(default 5e6)", "KeyboardInterrupt"]:
         assert option in doc
+
+
+def test_normalised_slices_and_standard_errors():
+    # A mirror of R = 0.5 absorbs half: its DSSF is 0.5, so the factor is 2.
+    t = ms.bsdf.simulate("flat", "mirror:0.5", mode="GS", theta_deg=40, resolution=16,
+                         samples=2e4, normalise="dssf", backend="embree")
+    info = t.slice_info(0)
+    e = t.energy
+    dssf = sum(e[k][0, 0] for k in ["reflected_direct", "reflected_indirect",
+                                      "transmitted_direct", "transmitted_indirect"])
+    assert np.isclose(info["normalisation_factor"], 1 / dssf) and np.isclose(dssf, 0.5)
+    raw = t.slice(0, term="value")
+    scaled = t.slice(0, term="value", normalised=True)
+    assert scaled.flags.owndata  # a copy, not a view
+    assert np.allclose(scaled, raw * info["normalisation_factor"], rtol=1e-6)
+    assert t.metadata["normalisation"] == "dssf"
+    se = t.energy_standard_error
+    assert set(se) == set(e) and se["reflected_direct"].shape == (1, 1)
+
+
+def test_incident_direction_and_material():
+    d = ms.bsdf.IncidentDirection(30.0, 90.0)
+    assert np.allclose(d.direction(), [0.0, 0.5, np.sqrt(0.75)], atol=1e-15)
+    with pytest.raises(ValueError, match="theta"):
+        ms.bsdf.IncidentDirection(90.0)
+    assert ms.bsdf.Material("dielectric:1.5@1.33").describe() == \
+        "dielectric constant(1.5) in constant(1.33)"
+    with pytest.raises(ValueError, match="plastic"):
+        ms.bsdf.Material("plastic:1")

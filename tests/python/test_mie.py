@@ -176,3 +176,41 @@ def test_mode_distribution_functions():
     assert math.isclose(back.v, 0.04, rel_tol=1e-9)
     assert "reduced-fat-milk" in ms.mie.preset_names()
     assert [m.name for m in ms.mie.preset("milk")["modes"]] == ["casein", "fat"]
+
+
+def test_coefficients_cross_sections_and_term_count_agree_with_efficiencies():
+    m, x = 1.5 + 0.02j, 7.3
+    q = ms.mie.efficiencies(m, x)
+    c = ms.mie.coefficients(m, x)
+    n = np.arange(1, len(c["a"]) + 1)
+    assert len(c["a"]) == q["terms"] == ms.mie.term_count(x) and not c["small_particle_series"]
+    # Bohren & Huffman Eqs 4.61, 4.62.
+    assert np.isclose(2 / x**2 * np.sum((2 * n + 1) * (c["a"] + c["b"]).real), q["qext"],
+                      rtol=1e-13)
+    assert np.isclose(2 / x**2 * np.sum((2 * n + 1) * (abs(c["a"])**2 + abs(c["b"])**2)),
+                      q["qsca"], rtol=1e-13)
+    assert ms.mie.coefficients(1.33, 0.01)["small_particle_series"]
+    small = ms.mie.coefficients(1.5, 0.5)  # electric dipole first: |a_1| >> |b_1|
+    assert abs(small["a"][0]) > 10 * abs(small["b"][0])
+    # A non-absorbing host: C = Q π r² with m = n_p / n_host, x = 2π r n_host / λ.
+    r_um, wl_nm = np.array([0.1, 0.5, 2.0]), 600.0
+    cs = ms.mie.cross_sections(1.5 + 0.01j, 1.33, r_um, wl_nm)
+    xs = 2 * np.pi * r_um * 1.33 / (wl_nm * 1e-3)
+    qs = ms.mie.efficiencies((1.5 + 0.01j) / 1.33, xs)
+    assert np.allclose(cs["sca_um2"], qs["qsca"] * np.pi * r_um**2, rtol=1e-10)
+    assert np.allclose(cs["ext_um2"], qs["qext"] * np.pi * r_um**2, rtol=1e-10)
+    assert np.allclose(cs["g"], qs["g"], rtol=1e-10)
+    alpha, beta = ms.mie.shape_from_mean_std(0.5, 0.4)
+    assert np.isclose(beta**2, np.log(1 + 0.4**2 / 0.5**2)) and np.isclose(
+        alpha, np.log(0.5) - beta**2 / 2)
+
+
+def test_spectrum_read_csv_and_kernel_diagnostics(milk_csv):
+    s = ms.mie.Spectrum.read_csv(str(milk_csv))
+    assert len(s) == 25 and s.sigma_per_cm is None and s.source == str(milk_csv)
+    assert s.wavelength_nm[0] == 465.0
+    per_mm = ms.mie.Spectrum(s.wavelength_nm, s.mus_prime_per_cm, per_mm=True)
+    assert np.allclose(per_mm.mus_prime_per_cm, 10 * s.mus_prime_per_cm)
+    kernel = ms.mie.Kernel("casein", "water", [500.0, 600.0], 1e-3, 10.0, 101)
+    assert 0 < kernel.quadrature_error(0.04, 0.1, 0.03) < 1e-2
+    assert kernel.truncated_volume(0.1, 0.03) < 1e-6 < kernel.truncated_volume(8.0, 4.0)

@@ -67,3 +67,10 @@ def test_ior_models():
     assert "bk7" in ms.spectral.ior_names()
     with pytest.raises(ValueError, match="unknown-glass"):
         ms.spectral.ior("unknown-glass")
+
+
+def test_srgb_transfer_function():
+    lin = np.array([0.0, 0.002, 0.5, 1.0])
+    expect = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055)
+    assert np.allclose(ms.spectral.srgb_encode(lin), expect, rtol=1e-15)
+    assert np.isnan(ms.spectral.srgb_encode(np.nan))
