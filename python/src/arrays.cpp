@@ -144,8 +144,9 @@ std::shared_ptr<const spectral::IorModel> IorOf(py::handle value, const char* na
     if (py::isinstance<py::str>(value)) {
         return spectral::ParseIorSpec(value.cast<std::string>(), options);
     }
-    if (PyComplex_Check(value.ptr()) || PyFloat_Check(value.ptr()) || PyLong_Check(value.ptr()) ||
-        py::isinstance<py::array>(value)) {
+    const char kind = value.is_none() ? 'O' : KindOf(value);
+    if (kind == 'b' || kind == 'i' || kind == 'u' || kind == 'f' || kind == 'c') {
+        // a number: Python's or numpy's, real or complex
         const ComplexArray c = ComplexArrayOf(value, name);
         if (c.size() != 1) ThrowValue(name, "expected one refractive index, got an array");
         const std::complex<double> n = c.data()[0];

@@ -79,3 +79,10 @@ def test_array_arguments_are_named():
         ms.mie.fit(ms.mie.Spectrum([500.0, 600.0], [1.0, 2.0]), preset="milk", method="lbfgs")
     with pytest.raises(ValueError, match="^modes: give at least one"):
         ms.mie.bulk([], [500.0])
+    with pytest.raises(ValueError, match="^host: expected a spectral.Ior, a number"):
+        ms.mie.bulk([ms.mie.Mode("casein", 0.04, 0.1, 0.03)], [500.0], host={})
+    with pytest.raises(ValueError, match="^index: expected one refractive index"):
+        ms.mie.Mode("x", 0.01, 0.1, 0.03, index=[1.4, 1.5])
+    # numpy scalars are numbers too
+    assert ms.mie.Mode("x", 0.01, 0.1, 0.03, index=np.float32(1.5)).index(500.0) == 1.5 + 0j
+    assert ms.mie.Mode("x", 0.01, 0.1, 0.03, index=np.int64(2)).index(500.0) == 2
