@@ -91,27 +91,33 @@ class Unpacker {
     const char* end_;
 };
 
+// Every field of a slice, in the order both sides of a message take them.
+template <typename Slice, typename Field>
+void SliceFields(Slice& s, Field&& field) {
+    field(s.incident);
+    field(s.wavelength_nm);
+    field(s.direct);
+    field(s.indirect);
+    field(s.standard_error);
+    field(s.coherent);
+    field(s.wave);
+    field(s.energy);
+    field(s.energy_standard_error);
+    field(s.samples);
+    field(s.rays);
+    field(s.seconds);
+    field(s.relative_error_dssf);
+    field(s.relative_error_peak);
+    field(s.normalisation_factor);
+}
+
 std::vector<char> Pack(std::int64_t index, double seconds, const std::vector<bs::Slice>& slices) {
     Packer p;
     p.Put(index);
     p.Put(seconds);
     p.Put(std::uint64_t(slices.size()));
     for (const bs::Slice& s : slices) {
-        p.Put(s.incident);
-        p.Put(s.wavelength_nm);
-        p.Put(s.direct);
-        p.Put(s.indirect);
-        p.Put(s.standard_error);
-        p.Put(s.coherent);
-        p.Put(s.wave);
-        p.Put(s.energy);
-        p.Put(s.energy_standard_error);
-        p.Put(s.samples);
-        p.Put(s.rays);
-        p.Put(s.seconds);
-        p.Put(s.relative_error_dssf);
-        p.Put(s.relative_error_peak);
-        p.Put(s.normalisation_factor);
+        SliceFields(s, [&](const auto& value) { p.Put(value); });
     }
     return std::move(p.bytes);
 }
@@ -125,21 +131,7 @@ std::vector<bs::Slice> Unpack(const std::vector<char>& bytes, std::int64_t& inde
     u.Get(n);
     std::vector<bs::Slice> slices(n);
     for (bs::Slice& s : slices) {
-        u.Get(s.incident);
-        u.Get(s.wavelength_nm);
-        u.Get(s.direct);
-        u.Get(s.indirect);
-        u.Get(s.standard_error);
-        u.Get(s.coherent);
-        u.Get(s.wave);
-        u.Get(s.energy);
-        u.Get(s.energy_standard_error);
-        u.Get(s.samples);
-        u.Get(s.rays);
-        u.Get(s.seconds);
-        u.Get(s.relative_error_dssf);
-        u.Get(s.relative_error_peak);
-        u.Get(s.normalisation_factor);
+        SliceFields(s, [&](auto& value) { u.Get(value); });
     }
     return slices;
 }

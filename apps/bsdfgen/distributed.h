@@ -33,7 +33,8 @@ void FinalizeRanks();
 void AbortRanks(int code);
 
 // Computes the incident directions `todo` of `run` across the ranks (every
-// rank calls it with the same run and list). `done` is called on rank 0, on
+// rank calls it with the same run; only rank 0's `todo` is read, the others
+// are handed directions one at a time). `done` is called on rank 0, on
 // the calling thread, once per direction as it arrives, with the rank that
 // computed it and its seconds. A failure on any rank ends the job on every
 // rank (MPI_Abort, exit status 1) with a message naming the rank and the

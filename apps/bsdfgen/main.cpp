@@ -9,10 +9,6 @@
 #include <map>
 #include <sstream>
 
-#ifdef MICROSCATTER_HAVE_MPI
-#include <mpi.h>
-#endif
-
 #include "distributed.h"
 #include "export_command.h"
 #include "microscatter/bsdf/analyze.h"
@@ -698,8 +694,7 @@ void RunSimulation(const RunArgs& a, const std::string& command_line,
         writer = std::make_unique<bs::BsdfFolderWriter>(partial, header, bs::RunSettings(options),
                                                         shard, resuming);
         todo = writer->Missing();
-        std::size_t held = 0;
-        for (std::size_t k = 0; k < header.incident.size(); ++k) held += shard.Holds(k) ? 1 : 0;
+        const std::size_t held = shard.Size(header.incident.size());
         if (resuming) {
             options.note(fmt::format(
                 "resume: {} of {} incident directions already in {}; computing the other {}",
@@ -710,17 +705,6 @@ void RunSimulation(const RunArgs& a, const std::string& command_line,
                                      shard.index + 1, shard.count, held, header.incident.size()));
         }
     }
-#ifdef MICROSCATTER_HAVE_MPI
-    if (ranks.size > 1) {
-        // Every rank learns the list (rank 0 read the disk).
-        std::uint64_t n = todo.size();
-        MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
-        todo.resize(n);
-        std::vector<std::uint64_t> list(todo.begin(), todo.end());
-        MPI_Bcast(list.data(), int(n), MPI_UINT64_T, 0, MPI_COMM_WORLD);
-        todo.assign(list.begin(), list.end());
-    }
-#endif
     todo_count = std::max<std::size_t>(1, todo.size());
     double busy_seconds = 0.0;
     const auto compute_start = std::chrono::steady_clock::now();
@@ -749,13 +733,8 @@ void RunSimulation(const RunArgs& a, const std::string& command_line,
     if (bar) bar->Finish();
 
     // The closing notes from every direction's record, then the result.
-    const bs::BsdfFolderManifest manifest = bs::ReadBsdfFolderManifest(partial);
     bs::BsdfTable summary = header;
-    for (const std::size_t k : manifest.present) {
-        for (bs::Slice& slice : bs::ReadBsdfSummary(bs::BsdfFolderSliceFile(partial, k)).slices) {
-            summary.slices.push_back(std::move(slice));
-        }
-    }
+    summary.slices = bs::ReadBsdfFolderTerms(partial);
     run.Finish(summary);
     writer->Complete(summary);
     const bs::Layout layout =
@@ -1021,10 +1000,7 @@ int RunTool(int argc, char** argv, const bsdfgen::Ranks& ranks) {
             if (folder) {
                 const bs::BsdfFolderManifest m = bs::ReadBsdfFolderManifest(info_path);
                 if (!m.complete || !m.shard.whole()) {
-                    std::size_t held = 0;
-                    for (std::size_t k = 0; k < m.header.incident.size(); ++k) {
-                        held += m.shard.Holds(k) ? 1 : 0;
-                    }
+                    const std::size_t held = m.shard.Size(m.header.incident.size());
                     std::cout << fmt::format(
                         "{}: {}{}: {} of its {} incident directions computed ({} in the whole "
                         "run)\n",

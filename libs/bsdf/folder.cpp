@@ -226,6 +226,15 @@ BsdfFolderManifest ReadBsdfFolderManifest(const std::string& path) {
     return ReadManifest(path, true);
 }
 
+std::vector<Slice> ReadBsdfFolderTerms(const std::string& path) {
+    const BsdfFolderManifest m = ReadManifest(path, true);
+    std::vector<Slice> out;
+    for (const std::size_t k : m.present) {
+        for (Slice& s : ReadDirection(path, m.header, k, false)) out.push_back(std::move(s));
+    }
+    return out;
+}
+
 std::vector<std::string> CompareRunSettings(const std::vector<RunSetting>& here,
                                             const std::vector<RunSetting>& there,
                                             const std::string& there_name) {
@@ -451,11 +460,7 @@ BsdfTable MergeBsdfShards(const std::vector<std::string>& parts, const std::stri
             throw InvalidArgument(fmt::format(
                 "merge: {} is unfinished ({} incident directions missing): finish it with its "
                 "bsdfgen run command and --resume",
-                parts[p], [&] {
-                    std::size_t held = 0;
-                    for (std::size_t k = 0; k < n; ++k) held += m.shard.Holds(k) ? 1 : 0;
-                    return held - m.present.size();
-                }()));
+                parts[p], m.shard.Size(n) - m.present.size()));
         }
         for (const std::size_t k : m.present) {
             if (owner[k] >= 0) {
@@ -480,7 +485,6 @@ BsdfTable MergeBsdfShards(const std::vector<std::string>& parts, const std::stri
             missing.size() > 8 ? ", ..." : ""));
     }
     BsdfFolderWriter writer(out, first.header, first.settings, Shard{}, false);
-    BsdfTable summary = first.header;
     for (std::size_t k = 0; k < n; ++k) {
         const std::string& part = parts[std::size_t(owner[k])];
         std::error_code ec;
@@ -490,10 +494,9 @@ BsdfTable MergeBsdfShards(const std::vector<std::string>& parts, const std::stri
             throw IoError(fmt::format("{}: cannot copy {} ({})", out, BsdfFolderSliceFile(part, k),
                                       ec.message()));
         }
-        for (Slice& s : ReadDirection(out, first.header, k, false)) {
-            summary.slices.push_back(std::move(s));
-        }
     }
+    BsdfTable summary = first.header;
+    summary.slices = ReadBsdfFolderTerms(out);
     std::string notes = first.header.metadata.notes;
     notes += fmt::format(
         "{}merged from {} shards by bsdfgen merge (the closing notes above are the first "

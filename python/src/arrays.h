@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
 #include <complex>
 #include <memory>
 #include <string>
@@ -75,5 +76,39 @@ Wavelengths WavelengthsOf(py::handle value, std::size_t rows, const char* name);
 
 // Random numbers for N rows: shape (N, k) or (k,), each in [0, 1).
 DoubleArray UniformOf(py::handle value, std::size_t k, const char* name);
+
+// Vectorised sampling shared by the BRDF and BSDF bindings: draw(i, u, λ)
+// returns the library's optional sample (wo, pdf, weight) for row i; the
+// result is a dict of wo (N×3), pdf, weight and valid, zeros where invalid.
+// Runs without the GIL: draw must not touch Python objects.
+template <typename Draw>
+py::dict SampleRows(const Directions& wi, py::handle u_in, py::handle wl_in, Draw draw) {
+    const DoubleArray u = UniformOf(u_in, 3, "u");
+    const std::size_t n = PairCount(wi.count(), std::size_t(u.shape(0)), "wi", "u");
+    const Wavelengths wl = WavelengthsOf(wl_in, n, "wavelength_nm");
+    const auto rows = static_cast<py::ssize_t>(n);
+    DoubleArray wo({rows, py::ssize_t(3)}), pdf(rows), weight(rows);
+    py::array_t<bool> valid(rows);
+    {
+        py::gil_scoped_release release;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double* ui = u.data() + 3 * (u.shape(0) == 1 ? 0 : i);
+            const auto s = draw(i, std::array<double, 3>{ui[0], ui[1], ui[2]}, wl.at(i));
+            double* w = wo.mutable_data() + 3 * i;
+            w[0] = s ? s->wo.x : 0.0;
+            w[1] = s ? s->wo.y : 0.0;
+            w[2] = s ? s->wo.z : 0.0;
+            pdf.mutable_data()[i] = s ? s->pdf : 0.0;
+            weight.mutable_data()[i] = s ? s->weight : 0.0;
+            valid.mutable_data()[i] = s.has_value();
+        }
+    }
+    py::dict d;
+    d["wo"] = wo;
+    d["pdf"] = pdf;
+    d["weight"] = weight;
+    d["valid"] = valid;
+    return d;
+}
 
 }  // namespace microscatter::python

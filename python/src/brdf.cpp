@@ -66,32 +66,10 @@ py::array Eval(const mb::Brdf& brdf, py::handle wi_in, py::handle wo_in, py::han
 
 py::dict Sample(const mb::Brdf& brdf, py::handle wi_in, py::handle u_in, py::handle wl_in) {
     const Directions wi = DirectionsOf(wi_in, "wi");
-    const DoubleArray u = UniformOf(u_in, 3, "u");
-    const std::size_t n = PairCount(wi.count(), std::size_t(u.shape(0)), "wi", "u");
-    const Wavelengths wl = WavelengthsOf(wl_in, n, "wavelength_nm");
-    const auto rows = static_cast<py::ssize_t>(n);
-    DoubleArray wo({rows, py::ssize_t(3)}), pdf(rows), weight(rows);
-    py::array_t<bool> valid(rows);
-    {
-        py::gil_scoped_release release;
-        for (std::size_t i = 0; i < n; ++i) {
-            const double* ui = u.data() + 3 * (u.shape(0) == 1 ? 0 : i);
-            const auto s = brdf.Sample(Row(wi, i), {ui[0], ui[1], ui[2]}, wl.at(i));
-            double* w = wo.mutable_data() + 3 * i;
-            w[0] = s ? s->wo.x : 0.0;
-            w[1] = s ? s->wo.y : 0.0;
-            w[2] = s ? s->wo.z : 0.0;
-            pdf.mutable_data()[i] = s ? s->pdf : 0.0;
-            weight.mutable_data()[i] = s ? s->weight : 0.0;
-            valid.mutable_data()[i] = s.has_value();
-        }
-    }
-    py::dict d;
-    d["wo"] = wo;
-    d["pdf"] = pdf;
-    d["weight"] = weight;
-    d["valid"] = valid;
-    return d;
+    return SampleRows(wi, u_in, wl_in,
+                      [&](std::size_t i, const std::array<double, 3>& u, double wavelength_nm) {
+                          return brdf.Sample(Row(wi, i), u, wavelength_nm);
+                      });
 }
 
 }  // namespace

@@ -25,6 +25,8 @@ struct Shard {
     std::size_t index = 0;
     std::size_t count = 1;
     bool Holds(std::size_t incident_index) const { return incident_index % count == index; }
+    // How many of a run's n incident directions the shard holds.
+    std::size_t Size(std::size_t n) const { return n / count + (index < n % count ? 1 : 0); }
     bool whole() const { return count == 1; }
 };
 // "K/N" with 1 <= K <= N (InvalidArgument naming the text otherwise).
@@ -45,6 +47,10 @@ struct BsdfFolderManifest {
 bool IsBsdfFolder(const std::string& path);
 // IoError if unreadable, DataError naming the field if not a BSDF folder's manifest.
 BsdfFolderManifest ReadBsdfFolderManifest(const std::string& path);
+// The slices (their terms, no bins) of the directions on disk, in order,
+// each checked against the manifest's header: what a run's closing notes are
+// made from, finished or not. DataError naming a file that does not fit.
+std::vector<Slice> ReadBsdfFolderTerms(const std::string& path);
 // The file of incident direction k inside the folder.
 std::string BsdfFolderSliceFile(const std::string& folder, std::size_t incident_index);
 
